@@ -1,0 +1,34 @@
+# ttsim_engine: time, events, the co-simulation master, RNG, scenarios, plugins, recorder,
+# replay, pacer. Depends on protobuf, OpenSSL (SHA-256) and zlib (CRC-32) only.
+
+add_library(ttsim_proto STATIC
+  proto/scenario.proto
+  proto/messages.proto
+  proto/log.proto)
+target_link_libraries(ttsim_proto PUBLIC protobuf::libprotobuf)
+target_include_directories(ttsim_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET ttsim_proto LANGUAGE cpp APPEND_PATH)
+
+ttsim_embed_text(DEFAULT_SCENARIO_CC kTtsimDefaultScenario ${PROJECT_SOURCE_DIR}/scenarios/default.pbtxt)
+ttsim_embed_text(DEFAULTS_LAYER_CC kTtsimDefaultsLayer ${PROJECT_SOURCE_DIR}/scenarios/defaults.pbtxt)
+
+add_library(ttsim_engine STATIC
+  time.cc
+  rng.cc
+  sha256.cc
+  simulation.cc
+  scenario.cc
+  plugin_registry.cc
+  recorder.cc
+  study.cc
+  pacer.cc
+  progress.cc
+  ${DEFAULT_SCENARIO_CC}
+  ${DEFAULTS_LAYER_CC})
+target_include_directories(ttsim_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ttsim_engine PUBLIC ttsim_proto OpenSSL::Crypto ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads)
+ttsim_warnings(ttsim_engine)
+
+# Versions and flags recorded in every run manifest.
+configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/engine_build_info.h @ONLY)
+target_include_directories(ttsim_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

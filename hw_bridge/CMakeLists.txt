@@ -1,0 +1,1 @@
+# hw_bridge: the hardware bridge (issue 8) lands here.

@@ -1,0 +1,5 @@
+foreach(sub engine models plugins models/ball models/arm plugins/primitives plugins/kinematics plugins/estimation)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
