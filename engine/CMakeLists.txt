@@ -1,10 +1,14 @@
 # ttsim_engine: time, events, the co-simulation master, RNG, scenarios, plugins, recorder,
 # replay, pacer. Depends on protobuf, OpenSSL (SHA-256) and zlib (CRC-32) only.
 
-add_library(ttsim_proto STATIC
-  proto/scenario.proto
-  proto/messages.proto
-  proto/log.proto)
+set(TTSIM_PROTOS proto/scenario.proto proto/messages.proto proto/log.proto)
+# Schemas of later modules (ball, arm, primitives, ...) join the same library as they land.
+foreach(p ball arm primitives estimation)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${p}.proto)
+    list(APPEND TTSIM_PROTOS proto/${p}.proto)
+  endif()
+endforeach()
+add_library(ttsim_proto STATIC ${TTSIM_PROTOS})
 target_link_libraries(ttsim_proto PUBLIC protobuf::libprotobuf)
 target_include_directories(ttsim_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET ttsim_proto LANGUAGE cpp APPEND_PATH)
