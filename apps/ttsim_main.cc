@@ -1,0 +1,252 @@
+// The ttsim command line: run, replay, validate (DESIGN.md "Interfaces other parts rely on").
+//
+// Exit codes: 0 success, 1 run failed (or replay diverged), 2 bad input.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "apps/builder.h"
+#include "engine/plugin_registry.h"
+#include "engine/progress.h"
+#include "engine/study.h"
+#include "plugins/builtin/builtin.h"
+
+namespace {
+
+using namespace ttsim;
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitBadInput = 2;
+
+// "1,2,5" or "1-4" or "1..4" or a mix: "1-3,7".
+std::vector<std::uint64_t> parseSeeds(const std::string& s) {
+  std::vector<std::uint64_t> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    if (part.empty()) continue;
+    std::size_t dash = part.find("..");
+    std::size_t skip = 2;
+    if (dash == std::string::npos) {
+      dash = part.find('-');
+      skip = 1;
+    }
+    try {
+      if (dash == std::string::npos) {
+        out.push_back(std::stoull(part));
+      } else {
+        const auto a = std::stoull(part.substr(0, dash)), b = std::stoull(part.substr(dash + skip));
+        if (b < a || b - a > 100000) throw std::invalid_argument("range");
+        for (auto x = a; x <= b; ++x) out.push_back(x);
+      }
+    } catch (const std::exception&) {
+      throw CLI::ValidationError("--seeds", "'" + part + "': expected N, A-B or A..B");
+    }
+  }
+  if (out.empty()) throw CLI::ValidationError("--seeds", "expected at least one seed");
+  return out;
+}
+
+void printSummary(const proto::Summary& s, const std::string& out_dir) {
+  std::printf("scenario %s  seed %llu  trials %u\n", s.scenario().c_str(),
+              static_cast<unsigned long long>(s.seed()), s.trials());
+  std::printf("success rate %.3f  mean landing error %.3f m  sim %.1f s  wall %.2f s  %.0f events/s\n",
+              s.success_rate(), s.mean_landing_error_m(), s.sim_time_s(), s.wall_time_s(),
+              s.events_per_second());
+  if (!out_dir.empty()) std::printf("outputs in %s\n", out_dir.c_str());
+  std::printf("digest %s\n", s.digest().c_str());
+}
+
+int cmdValidate(const std::string& path) {
+  const auto sc = loadScenarioFile(path, app::validationEnv());
+  std::printf("%s: ok (scenario sha256 %s)\n", path.c_str(), sc.sha256.c_str());
+  return kExitOk;
+}
+
+struct RunArgs {
+  std::string scenario;
+  std::optional<std::uint64_t> seed;
+  std::string seeds;
+  std::uint32_t trials = 0;
+  std::string out = "out";
+  unsigned threads = 1;
+  std::string resume;
+  bool quiet = false;
+};
+
+int cmdRun(const RunArgs& a) {
+  const bool tty = !a.quiet && ::isatty(STDOUT_FILENO);
+  const auto build = app::simulationBuilder();
+  if (!a.resume.empty()) {
+    ProgressBar bar(stdout, tty, "resume");
+    StudyOptions opt;
+    opt.progress = [&](std::uint32_t d, std::uint32_t n) { bar.update(d, n); };
+    const auto r = resumeStudy(a.resume, build, app::validationEnv(), opt);
+    bar.finish();
+    printSummary(r.summary, a.resume);
+    return kExitOk;
+  }
+  const LoadedScenario sc = a.scenario.empty() ? loadDefaultScenario(app::validationEnv())
+                                               : loadScenarioFile(a.scenario, app::validationEnv());
+  std::vector<std::uint64_t> seeds;
+  if (!a.seeds.empty()) {
+    seeds = parseSeeds(a.seeds);
+  } else {
+    seeds.push_back(a.seed ? *a.seed : sc.scenario.seed());
+  }
+
+  if (seeds.size() == 1 && a.seeds.empty()) {
+    ProgressBar bar(stdout, tty, "run");
+    StudyOptions opt;
+    opt.seed = seeds[0];
+    opt.max_trials = a.trials;
+    opt.out_dir = a.out;
+    opt.progress = [&](std::uint32_t d, std::uint32_t n) { bar.update(d, n); };
+    const auto r = runStudy(sc, build, opt);
+    bar.finish();
+    printSummary(r.summary, a.out);
+    return kExitOk;
+  }
+
+  // Several seeds: independent runs, each single-threaded, side by side on N threads.
+  // Each writes into OUT/seed-<N>/; results do not depend on the thread count.
+  const std::uint64_t total = seeds.size() * planTrials(sc.scenario, a.trials).size();
+  ProgressBar bar(stdout, tty, "run");
+  std::atomic<std::uint64_t> done{0};
+  std::atomic<std::size_t> next{0};
+  std::vector<StudyResult> results(seeds.size());
+  std::vector<std::string> errors(seeds.size());
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next++;
+      if (i >= seeds.size()) return;
+      StudyOptions opt;
+      opt.seed = seeds[i];
+      opt.max_trials = a.trials;
+      opt.out_dir = a.out + "/seed-" + std::to_string(seeds[i]);
+      opt.progress = [&](std::uint32_t, std::uint32_t) { bar.update(++done, total); };
+      try {
+        results[i] = runStudy(sc, build, opt);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    }
+  };
+  const unsigned n = std::max(1u, std::min<unsigned>(a.threads, static_cast<unsigned>(seeds.size())));
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  bar.finish();
+
+  int rc = kExitOk;
+  std::ofstream runs(a.out + "/runs.csv");
+  runs << "seed,trials,success_rate,mean_landing_error_m,digest\n";
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    if (!errors[i].empty()) {
+      std::fprintf(stderr, "seed %llu: %s\n", static_cast<unsigned long long>(seeds[i]),
+                   errors[i].c_str());
+      rc = kExitFailed;
+      continue;
+    }
+    const auto& s = results[i].summary;
+    std::printf("seed %llu  trials %u  success %.3f  landing error %.3f m  digest %s\n",
+                static_cast<unsigned long long>(seeds[i]), s.trials(), s.success_rate(),
+                s.mean_landing_error_m(), s.digest().c_str());
+    runs << seeds[i] << "," << s.trials() << "," << s.success_rate() << ","
+         << s.mean_landing_error_m() << "," << s.digest() << "\n";
+  }
+  std::printf("outputs in %s/seed-*/ and %s/runs.csv\n", a.out.c_str(), a.out.c_str());
+  return rc;
+}
+
+int cmdReplay(const std::string& log) {
+  const auto r = replayLog(log, app::simulationBuilder(), app::validationEnv());
+  std::printf("%s: %s\n", log.c_str(), r.message.c_str());
+  return r.identical ? kExitOk : kExitFailed;
+}
+
+std::string versionText() {
+  std::ostringstream os;
+  os << "ttsim " << ttsimVersion() << "\n";
+  for (const auto& [k, v] : libraryVersions()) {
+    if (k != "ttsim") os << "  " << k << " " << v << "\n";
+  }
+  os << "  build flags: " << buildFlags() << "\n";
+  os << "  scenario schema " << kSchemaVersion << ", log format " << 1 << ", plugin ABI "
+     << 1 << "\n";
+  return os.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ttsim — deterministic co-simulation of robot table tennis "
+               "(Mülling et al., IJRR 2013)"};
+  app.require_subcommand(0, 1);
+  bool version = false;
+  app.add_flag("--version", version, "print the version, library versions and build flags");
+
+  RunArgs ra;
+  auto* run = app.add_subcommand("run", "run a study (no SCENARIO: the embedded default)");
+  run->add_option("scenario", ra.scenario, "scenario file (.pbtxt)");
+  run->add_option("--seed", ra.seed, "seed (default: the scenario's)");
+  run->add_option("--seeds", ra.seeds, "several seeds, e.g. 1-8 or 1,3,5: one run each in OUT/seed-N");
+  run->add_option("--trials", ra.trials, "run only the first N trials of the study");
+  run->add_option("--out", ra.out, "output folder (summary.json, trials.csv, log.ttlog)")
+      ->capture_default_str();
+  run->add_option("--threads", ra.threads, "parallel runs over --seeds (results identical)")
+      ->check(CLI::Range(1u, 256u));
+  run->add_option("--resume", ra.resume, "continue the killed study in this folder");
+  run->add_flag("--quiet", ra.quiet, "no progress bar");
+
+  std::string replay_log;
+  auto* replay = app.add_subcommand("replay", "re-run a log and check it bit for bit (exit 0 identical, 1 diverged)");
+  replay->add_option("log", replay_log, "log.ttlog")->required();
+
+  std::string validate_path;
+  auto* validate = app.add_subcommand("validate", "check a scenario file (exit 2 on errors)");
+  validate->add_option("scenario", validate_path, "scenario file")->required();
+
+  std::string plugins_footer = "Built-in plugins:";
+  for (const auto& [k, v] : plugins::builtinRegistry().list()) plugins_footer += "\n  " + k + "  " + v;
+  plugins_footer += "\nExit codes: 0 success, 1 run failed, 2 bad input.";
+  app.footer(plugins_footer);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitBadInput;
+  }
+  if (version) {
+    std::fputs(versionText().c_str(), stdout);
+    return kExitOk;
+  }
+  try {
+    if (*run) return cmdRun(ra);
+    if (*replay) return cmdReplay(replay_log);
+    if (*validate) return cmdValidate(validate_path);
+    std::fputs(app.help().c_str(), stdout);
+    return kExitOk;
+  } catch (const ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kExitBadInput;
+  } catch (const CLI::ValidationError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kExitBadInput;
+  } catch (const ZenoError& e) {
+    std::fprintf(stderr, "run failed: %s\n", e.what());
+    return kExitFailed;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "run failed: %s\n", e.what());
+    return kExitFailed;
+  }
+}

@@ -1,0 +1,20 @@
+#include "models/world/world.h"
+
+#include "models/world/ballistic_ball.h"
+#include "models/world/launcher.h"
+#include "models/world/referee.h"
+
+namespace ttsim::models {
+
+void addWorld(Simulation& sim, const LoadedScenario& sc) {
+  const auto& s = sc.scenario;
+  // The ball is declared before the launcher needs it, but the launcher is source 1 so its
+  // serve at t = 0 precedes anything else at that instant.
+  auto ball = std::make_unique<BallisticBall>("ball", s.world());
+  BallisticBall* ball_ptr = ball.get();
+  sim.add(std::make_unique<Launcher>("launcher", s, *ball_ptr));
+  sim.add(std::move(ball));
+  sim.add(std::make_unique<Referee>("referee", s));
+}
+
+}  // namespace ttsim::models

@@ -1,0 +1,21 @@
+#include "plugins/builtin/builtin.h"
+
+#include "plugins/builtin/landing_map.h"
+
+namespace ttsim::plugins {
+
+void registerBuiltins(PluginRegistry& r) {
+  r.add("landing_map", "maps the serve's bounce points over the robot's court (observer)",
+        [](const PluginArgs& a) { return std::make_unique<LandingMap>(a); });
+}
+
+const PluginRegistry& builtinRegistry() {
+  static const PluginRegistry registry = [] {
+    PluginRegistry r;
+    registerBuiltins(r);
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace ttsim::plugins
