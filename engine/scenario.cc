@@ -65,6 +65,11 @@ class Collector : public google::protobuf::io::ErrorCollector {
   Collector(std::string file, std::vector<Diagnostic>* out) : file_(std::move(file)), out_(out) {}
   void AddError(int line, google::protobuf::io::ColumnNumber col,
                 const std::string& message) override {
+    // protobuf reports a missing '}' at end of file as "Expected identifier, got: ".
+    if (message == "Expected identifier, got: ") {
+      out_->push_back({file_, line + 1, col + 1, "unexpected end of file: expected a field or '}'"});
+      return;
+    }
     out_->push_back({file_, line + 1, col + 1, message});
   }
   void AddWarning(int line, google::protobuf::io::ColumnNumber col,
@@ -216,17 +221,26 @@ void checkNs(const Checker& c, const char* field) {
   }
 }
 
-void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv& env) {
-  // Schema version first: if it is wrong, everything else may be misread.
-  if (!s.has_schema_version()) {
-    root.fail("schema_version", "", std::to_string(kSchemaVersion) + " (field is required)");
-    return;
+// Schema version first, on the user's own file: if it is wrong, everything else may be
+// misread, so nothing else is checked.
+bool validateSchemaVersion(const proto::Scenario& user, const Checker& root) {
+  if (!user.has_schema_version()) {
+    root.fail("schema_version", "", std::to_string(kSchemaVersion) + " (every scenario states its schema)");
+    return false;
   }
-  if (s.schema_version() != kSchemaVersion) {
-    root.fail("schema_version", std::to_string(s.schema_version()),
+  if (user.schema_version() != kSchemaVersion) {
+    root.fail("schema_version", std::to_string(user.schema_version()),
               std::to_string(kSchemaVersion) + " (the schema this ttsim reads)");
-    return;
+    return false;
   }
+  return true;
+}
+
+// Checks of one section's own fields come first; checks that relate sections (the launcher
+// against the table, the serve time against the timeout) run only when the sections they
+// use are valid themselves, so one mistake gives one diagnostic.
+void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv& env,
+              std::vector<Diagnostic>* diags) {
 
   // study
   {
@@ -244,6 +258,7 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
   }
 
   // engine
+  const std::size_t before_engine = diags->size();
   {
     const Checker e = root.child("engine");
     e.range("max_events_per_instant", 1, 1e6, false, false, "an event count");
@@ -252,7 +267,9 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
     e.range("checkpoint_every_events", 1, 1e9, false, false, "an event count");
   }
 
+  const bool engine_ok = diags->size() == before_engine;
   // world
+  const std::size_t before_world = diags->size();
   const auto& w = s.world();
   const Checker wc = root.child("world");
   wc.range("gravity_mps2", 0, 100, true, false, "an acceleration in m/s^2");
@@ -272,6 +289,7 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
   bc.range("table_restitution", 0, 1, false, false, "a coefficient of restitution");
   bc.range("rest_speed_mps", 0, 10, false, false, "a speed in m/s");
 
+  const bool world_ok = diags->size() == before_world;
   // Table geometry in the world frame (for cross-section checks).
   const double y_near = -w.table().distance_m();
   const double y_far = y_near - w.table().length_m();
@@ -287,12 +305,12 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
       lc.fail("mode", l.has_mode() ? "MODE_UNSPECIFIED" : "", "a launcher mode (UNIFORM_AREA)");
     }
     const Checker pc = lc.child("position_m");
-    if (!(l.position_m().y() < y_net)) {
+    if (world_ok && !(l.position_m().y() < y_net)) {
       pc.fail("y", Checker::fmt(l.position_m().y()),
               "a launcher on the opponent's side of the net (y < " + Checker::fmt(y_net) +
                   " m, from world.table)");
     }
-    if (!(l.position_m().z() > z_top)) {
+    if (world_ok && !(l.position_m().z() > z_top)) {
       pc.fail("z", Checker::fmt(l.position_m().z()),
               "a launcher above the table top (z > " + Checker::fmt(z_top) + " m)");
     }
@@ -302,7 +320,7 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
     const auto& a = l.bounce_area();
     const double x0 = a.center_x_m() - 0.5 * a.width_x_m(), x1 = a.center_x_m() + 0.5 * a.width_x_m();
     const double ya = a.center_y_m() - 0.5 * a.depth_y_m(), yb = a.center_y_m() + 0.5 * a.depth_y_m();
-    if (x0 < -half_w || x1 > half_w || ya < y_net || yb > y_near) {
+    if (world_ok && (x0 < -half_w || x1 > half_w || ya < y_net || yb > y_near)) {
       std::ostringstream os;
       os << "an area inside the robot's court x in [" << -half_w << ", " << half_w
          << "], y in [" << y_net << ", " << y_near << "] m (from world.table)";
@@ -317,8 +335,10 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
       fc.fail("max", Checker::fmt(l.flight_time_s().max()),
               "max >= min (" + Checker::fmt(l.flight_time_s().min()) + ")");
     }
-    lc.range("serve_time_s", 0, s.engine().trial_timeout_s(), false, true,
-             "a time in s before engine.trial_timeout_s");
+    if (engine_ok) {
+      lc.range("serve_time_s", 0, s.engine().trial_timeout_s(), false, true,
+               "a time in s before engine.trial_timeout_s");
+    }
     checkNs(lc, "serve_time_s");
   }
 
@@ -327,12 +347,12 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
     const auto& r = s.referee();
     const Checker rc = root.child("referee");
     rc.positive("missed_distance_m", 100, "a distance in m");
-    if (r.has_target_y_m() && !(r.target_y_m() >= y_far && r.target_y_m() <= y_net)) {
+    if (world_ok && r.has_target_y_m() && !(r.target_y_m() >= y_far && r.target_y_m() <= y_net)) {
       rc.fail("target_y_m", Checker::fmt(r.target_y_m()),
               "a target on the opponent's court, y in [" + Checker::fmt(y_far) + ", " +
                   Checker::fmt(y_net) + "] m");
     }
-    if (r.has_target_x_m() && std::fabs(r.target_x_m()) > half_w) {
+    if (world_ok && r.has_target_x_m() && std::fabs(r.target_x_m()) > half_w) {
       rc.fail("target_x_m", Checker::fmt(r.target_x_m()),
               "a target on the table, |x| <= " + Checker::fmt(half_w) + " m");
     }
@@ -403,7 +423,9 @@ LoadedScenario finish(const std::string& text, const std::string& label,
   }
 
   Checker root(label, merged, &tree, "", 1, 1, &diags);
-  validate(merged, root, env);
+  if (validateSchemaVersion(user, Checker(label, user, &tree, "", 1, 1, &diags))) {
+    validate(merged, root, env, &diags);
+  }
   if (!diags.empty()) throw ScenarioError(diags);
 
   LoadedScenario out;
