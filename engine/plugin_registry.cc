@@ -189,10 +189,12 @@ std::unique_ptr<Component> loadExternalPlugin(const std::string& path,
   }
   const ttsim_plugin_api* api = entry(TTSIM_PLUGIN_ABI_VERSION);
   if (!api || api->abi_version != TTSIM_PLUGIN_ABI_VERSION) {
+    // Read the table before dlclose: it lives in the library.
+    const std::string theirs = api ? std::to_string(api->abi_version) : std::string("none");
     dlclose(dl);
     throw std::runtime_error("plugin '" + spec.name() + "': " + path + " speaks ABI version " +
-                             (api ? std::to_string(api->abi_version) : std::string("none")) +
-                             ", this ttsim speaks " + std::to_string(TTSIM_PLUGIN_ABI_VERSION));
+                             theirs + ", this ttsim speaks " +
+                             std::to_string(TTSIM_PLUGIN_ABI_VERSION));
   }
   return std::make_unique<ExternalPlugin>(spec, dl, api);
 }

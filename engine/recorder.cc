@@ -117,7 +117,11 @@ LogReadResult readLogBytes(const std::string& bytes) {
   };
 
   pos = findMarker(pos);
-  if (pos != lost_from) damaged = true;
+  if (pos == n && lost_from < n && !r.bad_magic) {
+    r.truncated_tail = true;
+  } else if (pos != lost_from) {
+    damaged = true;
+  }
   r.bytes_lost += pos - lost_from;
   while (pos < n) {
     // Frame: marker, varint length, payload, crc.
@@ -157,7 +161,11 @@ LogReadResult readLogBytes(const std::string& bytes) {
       pos = q + len + 4;
       if (!damaged) r.valid_prefix_bytes = pos;
       const std::size_t next = findMarker(pos);
-      if (next != pos) {
+      if (next == n && pos < n) {
+        // No further record starts: the file ends inside one (a partial marker or frame).
+        r.truncated_tail = true;
+        r.bytes_lost += n - pos;
+      } else if (next != pos) {
         damaged = true;
         r.bytes_lost += next - pos;
       }

@@ -98,8 +98,11 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
   {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw std::runtime_error(tmp + ": cannot write");
+    // Flushed to the OS, then renamed over the old file: a killed process leaves either the
+    // old or the new checkpoint, never a torn one. (No fsync: surviving power loss is not
+    // worth a disk flush per trial.)
     const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
-                    std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+                    std::fflush(f) == 0;
     std::fclose(f);
     if (!ok) throw std::runtime_error(tmp + ": write failed");
   }
