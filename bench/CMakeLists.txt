@@ -1,4 +1,4 @@
-foreach(sub ball arm primitives)
+foreach(sub engine ball arm primitives)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

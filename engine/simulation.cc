@@ -1,6 +1,7 @@
 #include "engine/simulation.h"
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 #include <sstream>
 
@@ -200,32 +201,47 @@ void Simulation::push(Event e) {
 }
 
 void Simulation::hashEvent(const Event& e) {
-  hasher_.updateI64(e.key.time);
-  hasher_.updateU64((static_cast<std::uint64_t>(e.key.microstep) << 8) |
-                    static_cast<std::uint64_t>(e.key.phase));
-  hasher_.updateU64(e.key.source);
-  hasher_.updateU64(e.key.seq);
-  hasher_.updateU64(static_cast<std::uint64_t>(e.kind));
+  // Little-endian fixed-width fields, exactly as Sha256::updateU64 would write them.
+  hashU64(static_cast<std::uint64_t>(e.key.time));
+  hashU64((static_cast<std::uint64_t>(e.key.microstep) << 8) |
+          static_cast<std::uint64_t>(e.key.phase));
+  hashU64(e.key.source);
+  hashU64(e.key.seq);
+  hashU64(static_cast<std::uint64_t>(e.kind));
   switch (e.kind) {
-    case Kind::kPeriodic: hasher_.updateI64(e.k); break;
+    case Kind::kPeriodic: hashU64(static_cast<std::uint64_t>(e.k)); break;
     case Kind::kDelivery: {
-      hasher_.updateU64(e.topic);
-      std::string bytes;
-      e.env.payload->SerializeToString(&bytes);  // proto2 scalars: deterministic bytes
-      hasher_.updateU64(bytes.size());
-      hasher_.update(bytes);
+      hashU64(e.topic);
+      const std::size_t n = e.env.payload->ByteSizeLong();
+      hashU64(n);
+      // proto2 scalars only: the bytes are deterministic.
+      if (hash_len_ + n > kHashBuf) flushHash();
+      if (n <= kHashBuf) {
+        e.env.payload->SerializeWithCachedSizesToArray(hash_buf_ + hash_len_);
+        hash_len_ += n;
+      } else {
+        std::string big;
+        e.env.payload->SerializeToString(&big);
+        hasher_.update(big);
+      }
       break;
     }
-    case Kind::kStateEvent:
-      hasher_.updateDouble(e.adv.t_event_s);
-      hasher_.updateU64(e.adv.event_id);
+    case Kind::kStateEvent: {
+      std::uint64_t bits;
+      std::memcpy(&bits, &e.adv.t_event_s, 8);
+      hashU64(bits);
+      hashU64(e.adv.event_id);
+      flushHash();
       continuous_[e.ref]->hashState(hasher_);
       break;
+    }
     case Kind::kTimer: break;
   }
+  if (hash_len_ >= kHashBuf - 64) flushHash();
   ++events_;
   if (record_ && config_.checkpoint_every_events > 0 &&
       events_ % config_.checkpoint_every_events == 0) {
+    flushHash();
     const auto d = hasher_.peek();
     record_->add_checkpoint_hash(std::string(reinterpret_cast<const char*>(d.data()), 8));
   }
@@ -307,6 +323,7 @@ TrialStats Simulation::runTrial(std::uint32_t index, proto::TrialRecord& record,
   learning_ = learning;
   end_requested_ = false;
   hasher_ = Sha256();
+  hash_len_ = 0;
   events_ = 0;
   stats_ = TrialStats{};
   record_ = &record;
@@ -380,6 +397,7 @@ TrialStats Simulation::runTrial(std::uint32_t index, proto::TrialRecord& record,
   std::string bytes;
   record.clear_digest();
   record.SerializeToString(&bytes);
+  flushHash();
   hasher_.update(bytes);
   const auto d = hasher_.finish();
   record.set_digest(std::string(reinterpret_cast<const char*>(d.data()), d.size()));

@@ -300,6 +300,20 @@ class Simulation {
   std::uint32_t instant_events_ = 0;
   std::vector<std::uint32_t> instant_sources_;
   Sha256 hasher_;
+  // Event bytes are batched in a fixed buffer before they reach SHA-256 (one EVP call per
+  // ~4 KiB instead of several per event); flushed before every checkpoint hash, before a
+  // model hashes its state, and at the end of the trial.
+  static constexpr std::size_t kHashBuf = 4096;
+  unsigned char hash_buf_[kHashBuf + 64];
+  std::size_t hash_len_ = 0;
+  void hashU64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) hash_buf_[hash_len_ + i] = static_cast<unsigned char>(v >> (8 * i));
+    hash_len_ += 8;
+  }
+  void flushHash() {
+    hasher_.update(hash_buf_, hash_len_);
+    hash_len_ = 0;
+  }
   std::uint64_t events_ = 0;
   proto::TrialRecord* record_ = nullptr;
   TrialStats stats_;

@@ -257,6 +257,7 @@ struct Run {
 
   StudyResult go(std::uint32_t first) {
     const auto wall0 = std::chrono::steady_clock::now();
+    auto last_checkpoint = wall0;
     std::uint32_t ran = 0;
     bool completed = true;
     for (std::uint32_t i = first; i < plan.size(); ++i) {
@@ -279,7 +280,13 @@ struct Run {
           throw std::runtime_error(path("trials.csv") + ": write failed");
         }
         csv_bytes += row.size();
-        writeCheckpoint(i + 1);
+        const auto now = std::chrono::steady_clock::now();
+        const bool last = i + 1 == plan.size() || (opt.stop_after && ran + 1 >= opt.stop_after);
+        if (last || std::chrono::duration<double>(now - last_checkpoint).count() >=
+                        opt.checkpoint_interval_s) {
+          writeCheckpoint(i + 1);
+          last_checkpoint = now;
+        }
       }
       if (opt.on_trial) opt.on_trial(rec);
       ++ran;

@@ -26,6 +26,10 @@ struct StudyOptions {
   std::function<void(std::uint32_t, std::uint32_t)> progress;
   /// Called with each finished trial record (tests, replay).
   std::function<void(const proto::TrialRecord&)> on_trial;
+  /// Write a checkpoint after a trial when this much wall time has passed since the last
+  /// one (0 = after every trial). Where checkpoints fall never changes results: a resume
+  /// re-runs the trials after the last one, bit for bit.
+  double checkpoint_interval_s = 0.25;
   /// Stop (as if killed) after this many trials of this process; 0 = never. For tests.
   std::uint32_t stop_after = 0;
 };

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# End-to-end checks of the ttsim CLI contract (DESIGN.md): determinism across runs and
+# threads, exit codes and messages for bad input, SIGKILL + --resume, replay of a
+# truncated log. Usage: cli_test.sh TTSIM_BINARY SOURCE_DIR WORK_DIR
+set -u
+ttsim=$1 src=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+pass=0 fail=0
+ok() { pass=$((pass + 1)); echo "ok   $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
+digest_of() { grep -o '"digest": "[0-9a-f]*"' "$1/summary.json" | cut -d'"' -f4; }
+
+# 1. Same seed, same digest; another seed, another digest.
+"$ttsim" run --seed 7 --out "$work/s7a" --quiet > /dev/null
+"$ttsim" run --seed 7 --out "$work/s7b" --quiet > /dev/null
+"$ttsim" run --seed 8 --out "$work/s8" --quiet > /dev/null
+check "seed 7 twice gives one digest" '[ "$(digest_of $work/s7a)" = "$(digest_of $work/s7b)" ]'
+check "seed 8 gives another digest" '[ "$(digest_of $work/s7a)" != "$(digest_of $work/s8)" ]'
+check "identical trials.csv for the same seed" 'cmp -s $work/s7a/trials.csv $work/s7b/trials.csv'
+
+# 2. --threads 1 and --threads 2 over 4 seeds: identical per-seed digests.
+"$ttsim" run --seeds 1-4 --threads 1 --out "$work/t1" --quiet > /dev/null
+"$ttsim" run --seeds 1-4 --threads 2 --out "$work/t2" --quiet > /dev/null
+check "threads 1 vs 2: identical runs.csv" 'cmp -s $work/t1/runs.csv $work/t2/runs.csv'
+check "runs.csv has 4 seeds" '[ $(tail -n +2 $work/t1/runs.csv | wc -l) -eq 4 ]'
+check "seed 7 run equals --seeds 7" \
+  '"$ttsim" run --seeds 7 --out $work/s7c --quiet >/dev/null && [ "$(digest_of $work/s7c/seed-7)" = "$(digest_of $work/s7a)" ]'
+
+# 3. Every bad scenario: exit 2 and its expected message on stderr.
+for f in "$src"/tests/engine/bad_scenarios/*.pbtxt; do
+  want="$f:$(grep '^# expect: ' "$f" | sed 's/^# expect: //')"
+  got=$("$ttsim" validate "$f" 2>&1 >/dev/null | head -1); rc=$?
+  "$ttsim" validate "$f" > /dev/null 2>&1; rc=$?
+  check "validate $(basename "$f"): exit 2 + message" '[ $rc -eq 2 ] && [ "$got" = "$want" ]'
+  "$ttsim" run "$f" --out "$work/bad" --quiet > /dev/null 2>&1; rc=$?
+  check "run $(basename "$f"): exit 2" '[ $rc -eq 2 ]'
+done
+"$ttsim" validate "$src/scenarios/default.pbtxt" > /dev/null; check "default scenario validates" '[ $? -eq 0 ]'
+"$ttsim" run --bogus > /dev/null 2>&1; check "unknown flag: exit 2" '[ $? -eq 2 ]'
+"$ttsim" run /nonexistent.pbtxt > /dev/null 2>&1; check "missing scenario: exit 2" '[ $? -eq 2 ]'
+"$ttsim" run --seeds 5-2 > /dev/null 2>&1; check "bad seed range: exit 2" '[ $? -eq 2 ]'
+"$ttsim" --help > /dev/null; check "--help: exit 0" '[ $? -eq 0 ]'
+check "--version names the libraries" '"$ttsim" --version | grep -q "sundials 6.4" && "$ttsim" --version | grep -q simbody'
+
+# 4. SIGKILL mid-study, then --resume: the digest of an uninterrupted run.
+cat > "$work/long.pbtxt" <<'PB'
+schema_version: 1
+name: "long"
+study { phase { name: "main" trials: 200000 } }
+plugin { name: "landing_map" type: "landing_map" subscribe: "ball/contact" }
+PB
+"$ttsim" run "$work/long.pbtxt" --out "$work/full" --quiet > /dev/null
+"$ttsim" run "$work/long.pbtxt" --out "$work/killed" --quiet > /dev/null &
+pid=$!
+for _ in $(seq 1 400); do
+  [ -f "$work/killed/trials.csv" ] && [ "$(wc -l < "$work/killed/trials.csv")" -gt 60000 ] && break
+  sleep 0.01
+done
+kill -9 $pid 2> /dev/null; wait $pid 2> /dev/null
+lines=$(wc -l < "$work/killed/trials.csv")
+check "study was killed part-way ($lines lines)" '[ $lines -gt 1000 ] && [ $lines -lt 200001 ] && [ ! -f $work/killed/summary.json ]'
+"$ttsim" run --resume "$work/killed" --quiet > /dev/null; rc=$?
+check "resume exits 0" '[ $rc -eq 0 ]'
+check "resumed digest equals uninterrupted digest" '[ "$(digest_of $work/killed)" = "$(digest_of $work/full)" ]'
+check "resumed trials.csv equals uninterrupted" 'cmp -s $work/killed/trials.csv $work/full/trials.csv'
+check "resumed log equals uninterrupted" 'cmp -s $work/killed/log.ttlog $work/full/log.ttlog'
+
+# 5. Replay: identical log → 0; truncated log → only its last incomplete record lost.
+"$ttsim" replay "$work/s7a/log.ttlog" > /dev/null; check "replay of a run: exit 0" '[ $? -eq 0 ]'
+cp "$work/s7a/log.ttlog" "$work/trunc.ttlog"
+truncate -s -7 "$work/trunc.ttlog"
+out=$("$ttsim" replay "$work/trunc.ttlog"); rc=$?
+check "truncated log replays its 99 complete trials" '[ $rc -eq 0 ] && echo "$out" | grep -q "99 trials replayed" && echo "$out" | grep -q "file ends inside a record"'
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
