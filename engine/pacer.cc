@@ -58,11 +58,11 @@ RealtimePacer::RealtimePacer(Clock& clock, TimeNs period_ns) : clock_(clock), pe
   if (period_ns <= 0) throw std::invalid_argument("pacer period must be positive");
 }
 
-void RealtimePacer::start() {
+void RealtimePacer::start(bool keep_stats) {
   t0_ = clock_.now();
   k_ = 0;
   release_ = t0_;
-  report_ = Report{};
+  if (!keep_stats) report_ = Report{};
 }
 
 std::int64_t RealtimePacer::wait() {

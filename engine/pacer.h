@@ -57,8 +57,9 @@ class RealtimePacer {
   /// @throws std::invalid_argument if period_ns <= 0.
   RealtimePacer(Clock& clock, TimeNs period_ns);
 
-  /// Set release point 0 to now.
-  void start();
+  /// Set release point 0 to now. `keep_stats` continues the report across restarts (one
+  /// report for all trials of a session).
+  void start(bool keep_stats = false);
   /// End the current cycle and sleep to the next release point. Returns the index k of the
   /// release point reached (consecutive unless release points were skipped after an overrun).
   std::int64_t wait();

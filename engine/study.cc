@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/pacer.h"
 #include "engine/plugin_registry.h"
 #include "engine/recorder.h"
 #include "engine_build_info.h"
@@ -168,6 +169,33 @@ void fillPhase(const Aggregate::P& p, double* success_rate, double* err) {
   *err = p.n ? p.err / p.n : 0.0;
 }
 
+// Paces simulated time to the wall clock: at each tick of its grid it sleeps until the wall
+// time that corresponds (absolute deadlines from the trial's start). It touches no
+// simulation state; its ticks are ordinary events, so paced and unpaced runs of a paced
+// scenario have the same digest.
+class PacerComponent final : public Component {
+ public:
+  PacerComponent(std::uint32_t rate_hz, bool pace)
+      : Component("realtime_pacer"), rate_hz_(rate_hz), pace_(pace),
+        pacer_(clock_, kNsPerSecond / rate_hz) {}
+  void onTrialStart(EngineContext& ctx) override {
+    if (pace_) pacer_.start(/*keep_stats=*/started_);
+    started_ = true;
+    ctx.schedulePeriodic(rate_hz_, 1, 0, Phase::kRecord, [this](EngineContext& c) {
+      if (pace_ && c.now() > 0) pacer_.wait();
+    });
+  }
+  const RealtimePacer::Report& report() const { return pacer_.report(); }
+  bool paced() const { return pace_; }
+
+ private:
+  std::uint32_t rate_hz_;
+  bool pace_;
+  bool started_ = false;
+  MonotonicClock clock_;
+  RealtimePacer pacer_;
+};
+
 // Everything one study run holds while it goes.
 struct Run {
   const LoadedScenario& sc;
@@ -182,11 +210,15 @@ struct Run {
   std::optional<LogWriter> log;
   std::FILE* csv = nullptr;
   std::uint64_t csv_bytes = 0;
+  PacerComponent* pacer = nullptr;
 
   Run(const LoadedScenario& s, const SimulationBuilder& b, StudyOptions o)
       : sc(s), build(b), opt(std::move(o)), plan(planTrials(s.scenario, opt.max_trials)),
         sim(simulationConfig(s.scenario, opt.seed)) {
     build(sim, sc);
+    if (sc.scenario.realtime().enabled()) {
+      pacer = &sim.add(std::make_unique<PacerComponent>(sc.scenario.realtime().rate_hz(), opt.pace));
+    }
     sim.assemble();
     chain = chainStart(sc, opt.seed);
   }
@@ -321,6 +353,19 @@ struct Run {
       ps->set_mean_landing_error_m(err);
       ps->set_mean_reward(p.n ? p.reward / p.n : 0.0);
     }
+    if (pacer && pacer->paced()) {
+      const auto& rep = pacer->report();
+      auto* rt = s.mutable_realtime();
+      rt->set_cycles(rep.cycles);
+      rt->set_overruns(rep.overruns);
+      rt->set_missed_releases(rep.missed_releases);
+      rt->set_work_mean_us(rep.work.mean() / 1e3);
+      rt->set_work_p99_us(static_cast<double>(rep.work.quantile(0.99)) / 1e3);
+      rt->set_work_max_us(static_cast<double>(rep.work.max()) / 1e3);
+      rt->set_lateness_mean_us(rep.lateness.mean() / 1e3);
+      rt->set_lateness_p99_us(static_cast<double>(rep.lateness.quantile(0.99)) / 1e3);
+      rt->set_lateness_max_us(static_cast<double>(rep.lateness.max()) / 1e3);
+    }
     if (!opt.out_dir.empty() && completed) {
       std::string json;
       google::protobuf::util::JsonPrintOptions jo;
@@ -429,6 +474,9 @@ ReplayResult replayLog(const std::string& log_path, const SimulationBuilder& bui
   }
   Simulation sim(simulationConfig(sc.scenario, m.seed()));
   build(sim, sc);
+  if (sc.scenario.realtime().enabled()) {
+    sim.add(std::make_unique<PacerComponent>(sc.scenario.realtime().rate_hz(), false));
+  }
   sim.assemble();
   const auto plan = planTrials(sc.scenario, m.trials());
   std::ostringstream msg;

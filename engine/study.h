@@ -30,6 +30,9 @@ struct StudyOptions {
   /// one (0 = after every trial). Where checkpoints fall never changes results: a resume
   /// re-runs the trials after the last one, bit for bit.
   double checkpoint_interval_s = 0.25;
+  /// Pace paced scenarios (realtime.enabled) to the wall clock; false paces nothing but keeps
+  /// the pacer's events, so a replay of a paced session reproduces its digest.
+  bool pace = true;
   /// Stop (as if killed) after this many trials of this process; 0 = never. For tests.
   std::uint32_t stop_after = 0;
 };

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -140,6 +141,34 @@ TEST(Replay, ATruncatedLogReplaysItsCompleteTrials) {
   EXPECT_TRUE(r.identical) << r.message;
   EXPECT_EQ(r.trials_compared, 9u);
   EXPECT_THAT(r.message, HasSubstr("file ends inside a record"));
+}
+
+}  // namespace
+}  // namespace ttsim
+
+namespace ttsim {
+namespace {
+
+// A paced scenario runs no faster than the wall clock, reports its cycle statistics, and has
+// the digest of the same scenario run unpaced (the pacer's ticks are ordinary events).
+TEST(Realtime, PacedRunFollowsTheWallClockWithTheUnpacedDigest) {
+  const auto sc = loadScenarioText(
+      "schema_version: 1\nengine { trial_timeout_s: 0.25 }\n"
+      "launcher { flight_time_s { min: 0.5 max: 0.6 } }\n"
+      "study { phase { name: \"main\" trials: 2 } }\nrealtime { enabled: true rate_hz: 100 }\n",
+      "paced", app::validationEnv());
+  StudyOptions o;
+  o.seed = 4;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto paced = runStudy(sc, app::simulationBuilder(), o);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.pace = false;
+  const auto unpaced = runStudy(sc, app::simulationBuilder(), o);
+  EXPECT_EQ(paced.digest_hex, unpaced.digest_hex);
+  EXPECT_GE(wall, 0.45);  // two trials of 0.25 s simulated time, the first tick at t = 0
+  ASSERT_TRUE(paced.summary.has_realtime());
+  EXPECT_EQ(paced.summary.realtime().cycles(), 2u * 24u);
+  EXPECT_FALSE(unpaced.summary.has_realtime());
 }
 
 }  // namespace
