@@ -72,7 +72,7 @@ int cmdValidate(const std::string& path) {
 }
 
 struct RunArgs {
-  std::string scenario;
+  std::vector<std::string> scenarios;
   std::optional<std::uint64_t> seed;
   std::string seeds;
   std::uint32_t trials = 0;
@@ -81,6 +81,12 @@ struct RunArgs {
   std::string resume;
   bool quiet = false;
 };
+
+std::string stemOf(const std::string& path) {
+  std::string b = path.substr(path.find_last_of('/') + 1);
+  const auto dot = b.rfind('.');
+  return dot == std::string::npos ? b : b.substr(0, dot);
+}
 
 int cmdRun(const RunArgs& a) {
   const bool tty = !a.quiet && ::isatty(STDOUT_FILENO);
@@ -94,53 +100,81 @@ int cmdRun(const RunArgs& a) {
     printSummary(r.summary, a.resume);
     return kExitOk;
   }
-  const LoadedScenario sc = a.scenario.empty() ? loadDefaultScenario(app::validationEnv())
-                                               : loadScenarioFile(a.scenario, app::validationEnv());
-  std::vector<std::uint64_t> seeds;
-  if (!a.seeds.empty()) {
-    seeds = parseSeeds(a.seeds);
+  // Every scenario is loaded and validated before anything runs.
+  std::vector<LoadedScenario> scs;
+  if (a.scenarios.empty()) {
+    scs.push_back(loadDefaultScenario(app::validationEnv()));
   } else {
-    seeds.push_back(a.seed ? *a.seed : sc.scenario.seed());
+    for (const auto& p : a.scenarios) scs.push_back(loadScenarioFile(p, app::validationEnv()));
   }
 
-  if (seeds.size() == 1 && a.seeds.empty()) {
+  if (scs.size() == 1 && a.seeds.empty()) {
     ProgressBar bar(stdout, tty, "run");
     StudyOptions opt;
-    opt.seed = seeds[0];
+    opt.seed = a.seed ? *a.seed : scs[0].scenario.seed();
     opt.max_trials = a.trials;
     opt.out_dir = a.out;
     opt.progress = [&](std::uint32_t d, std::uint32_t n) { bar.update(d, n); };
-    const auto r = runStudy(sc, build, opt);
+    const auto r = runStudy(scs[0], build, opt);
     bar.finish();
     printSummary(r.summary, a.out);
     return kExitOk;
   }
 
-  // Several seeds: independent runs, each single-threaded, side by side on N threads.
-  // Each writes into OUT/seed-<N>/; results do not depend on the thread count.
-  const std::uint64_t total = seeds.size() * planTrials(sc.scenario, a.trials).size();
+  // Several seeds and/or scenarios: independent runs, each single-threaded, side by side on
+  // N threads. Each writes into OUT[/<scenario>]/seed-<N>/; results do not depend on N.
+  struct Job {
+    const LoadedScenario* sc;
+    std::string label;
+    std::uint64_t seed;
+    std::string dir;
+  };
+  std::vector<Job> jobs;
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < scs.size(); ++i) {
+    std::string label = a.scenarios.empty() ? "default" : stemOf(a.scenarios[i]);
+    // Two files with the same name must not share an output folder.
+    for (std::size_t j = 0; j < i; ++j) {
+      if (stemOf(a.scenarios[j]) == stemOf(a.scenarios[i])) {
+        label += "-" + std::to_string(i + 1);
+        break;
+      }
+    }
+    std::vector<std::uint64_t> seeds;
+    if (!a.seeds.empty()) {
+      seeds = parseSeeds(a.seeds);
+    } else {
+      seeds.push_back(a.seed ? *a.seed : scs[i].scenario.seed());
+    }
+    for (auto seed : seeds) {
+      const std::string base = scs.size() > 1 ? a.out + "/" + label : a.out;
+      jobs.push_back({&scs[i], label, seed, base + "/seed-" + std::to_string(seed)});
+      total += planTrials(scs[i].scenario, a.trials).size();
+    }
+  }
   ProgressBar bar(stdout, tty, "run");
   std::atomic<std::uint64_t> done{0};
   std::atomic<std::size_t> next{0};
-  std::vector<StudyResult> results(seeds.size());
-  std::vector<std::string> errors(seeds.size());
+  std::vector<StudyResult> results(jobs.size());
+  std::vector<std::string> errors(jobs.size());
   auto worker = [&] {
     for (;;) {
       const std::size_t i = next++;
-      if (i >= seeds.size()) return;
+      if (i >= jobs.size()) return;
       StudyOptions opt;
-      opt.seed = seeds[i];
+      opt.seed = jobs[i].seed;
       opt.max_trials = a.trials;
-      opt.out_dir = a.out + "/seed-" + std::to_string(seeds[i]);
+      opt.out_dir = jobs[i].dir;
       opt.progress = [&](std::uint32_t, std::uint32_t) { bar.update(++done, total); };
       try {
-        results[i] = runStudy(sc, build, opt);
+        results[i] = runStudy(*jobs[i].sc, build, opt);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
     }
   };
-  const unsigned n = std::max(1u, std::min<unsigned>(a.threads, static_cast<unsigned>(seeds.size())));
+  const unsigned n =
+      std::max(1u, std::min<unsigned>(a.threads, static_cast<unsigned>(jobs.size())));
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
@@ -148,22 +182,22 @@ int cmdRun(const RunArgs& a) {
 
   int rc = kExitOk;
   std::ofstream runs(a.out + "/runs.csv");
-  runs << "seed,trials,success_rate,mean_landing_error_m,digest\n";
-  for (std::size_t i = 0; i < seeds.size(); ++i) {
+  runs << "scenario,seed,trials,success_rate,mean_landing_error_m,digest\n";
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
     if (!errors[i].empty()) {
-      std::fprintf(stderr, "seed %llu: %s\n", static_cast<unsigned long long>(seeds[i]),
-                   errors[i].c_str());
+      std::fprintf(stderr, "%s seed %llu: %s\n", jobs[i].label.c_str(),
+                   static_cast<unsigned long long>(jobs[i].seed), errors[i].c_str());
       rc = kExitFailed;
       continue;
     }
     const auto& s = results[i].summary;
-    std::printf("seed %llu  trials %u  success %.3f  landing error %.3f m  digest %s\n",
-                static_cast<unsigned long long>(seeds[i]), s.trials(), s.success_rate(),
-                s.mean_landing_error_m(), s.digest().c_str());
-    runs << seeds[i] << "," << s.trials() << "," << s.success_rate() << ","
-         << s.mean_landing_error_m() << "," << s.digest() << "\n";
+    std::printf("%s seed %llu  trials %u  success %.3f  landing error %.3f m  digest %s\n",
+                jobs[i].label.c_str(), static_cast<unsigned long long>(jobs[i].seed), s.trials(),
+                s.success_rate(), s.mean_landing_error_m(), s.digest().c_str());
+    runs << jobs[i].label << "," << jobs[i].seed << "," << s.trials() << "," << s.success_rate()
+         << "," << s.mean_landing_error_m() << "," << s.digest() << "\n";
   }
-  std::printf("outputs in %s/seed-*/ and %s/runs.csv\n", a.out.c_str(), a.out.c_str());
+  std::printf("outputs in %s (runs.csv lists every run)\n", a.out.c_str());
   return rc;
 }
 
@@ -196,7 +230,8 @@ int main(int argc, char** argv) {
 
   RunArgs ra;
   auto* run = app.add_subcommand("run", "run a study (no SCENARIO: the embedded default)");
-  run->add_option("scenario", ra.scenario, "scenario file (.pbtxt)");
+  run->add_option("scenario", ra.scenarios,
+                  "scenario file(s) (.pbtxt); several run side by side, each in OUT/<name>/");
   run->add_option("--seed", ra.seed, "seed (default: the scenario's)");
   run->add_option("--seeds", ra.seeds, "several seeds, e.g. 1-8 or 1,3,5: one run each in OUT/seed-N");
   run->add_option("--trials", ra.trials, "run only the first N trials of the study");

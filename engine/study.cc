@@ -256,6 +256,13 @@ struct Run {
     proto::LogRecord rec;
     *rec.mutable_manifest() = manifest();
     log->append(rec);
+    // The manifest also as JSON, for people and scripts.
+    std::string json;
+    google::protobuf::util::JsonPrintOptions jo;
+    jo.add_whitespace = true;
+    jo.preserve_proto_field_names = true;
+    (void)google::protobuf::util::MessageToJsonString(rec.manifest(), &json, jo);
+    writeFileAtomic(path("manifest.json"), json);
     csv = std::fopen(path("trials.csv").c_str(), "wb");
     if (!csv) throw std::runtime_error(path("trials.csv") + ": cannot write");
     const std::string h = csvHeader();

@@ -11,6 +11,13 @@ bad() { fail=$((fail + 1)); echo "FAIL $1"; }
 check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 digest_of() { grep -o '"digest": "[0-9a-f]*"' "$1/summary.json" | cut -d'"' -f4; }
 
+cat > "$work/long.pbtxt" <<'PB'
+schema_version: 1
+name: "long"
+study { phase { name: "main" trials: 200000 } }
+plugin { name: "landing_map" type: "landing_map" subscribe: "ball/contact" }
+PB
+
 # 1. Same seed, same digest; another seed, another digest.
 "$ttsim" run --seed 7 --out "$work/s7a" --quiet > /dev/null
 "$ttsim" run --seed 7 --out "$work/s7b" --quiet > /dev/null
@@ -26,6 +33,9 @@ check "threads 1 vs 2: identical runs.csv" 'cmp -s $work/t1/runs.csv $work/t2/ru
 check "runs.csv has 4 seeds" '[ $(tail -n +2 $work/t1/runs.csv | wc -l) -eq 4 ]'
 check "seed 7 run equals --seeds 7" \
   '"$ttsim" run --seeds 7 --out $work/s7c --quiet >/dev/null && [ "$(digest_of $work/s7c/seed-7)" = "$(digest_of $work/s7a)" ]'
+
+check "two scenarios x two seeds, one folder each" \
+  '"$ttsim" run "$src/scenarios/default.pbtxt" "$work/long.pbtxt" --seeds 1-2 --threads 2 --trials 5 --out $work/multi --quiet >/dev/null && [ -f $work/multi/default/seed-2/summary.json ] && [ -f $work/multi/long/seed-1/summary.json ] && [ $(tail -n +2 $work/multi/runs.csv | wc -l) -eq 4 ]'
 
 # 3. Every bad scenario: exit 2 and its expected message on stderr.
 for f in "$src"/tests/engine/bad_scenarios/*.pbtxt; do
@@ -44,12 +54,6 @@ done
 check "--version names the libraries" '"$ttsim" --version | grep -q "sundials 6.4" && "$ttsim" --version | grep -q simbody'
 
 # 4. SIGKILL mid-study, then --resume: the digest of an uninterrupted run.
-cat > "$work/long.pbtxt" <<'PB'
-schema_version: 1
-name: "long"
-study { phase { name: "main" trials: 200000 } }
-plugin { name: "landing_map" type: "landing_map" subscribe: "ball/contact" }
-PB
 "$ttsim" run "$work/long.pbtxt" --out "$work/full" --quiet > /dev/null
 "$ttsim" run "$work/long.pbtxt" --out "$work/killed" --quiet > /dev/null &
 pid=$!
