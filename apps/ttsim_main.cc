@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "engine/plugin_registry.h"
 #include "engine/progress.h"
 #include "engine/study.h"
+#include "engine/sweep.h"
 #include "plugins/builtin/builtin.h"
 
 namespace {
@@ -26,33 +28,12 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitBadInput = 2;
 
-// "1,2,5" or "1-4" or "1..4" or a mix: "1-3,7".
 std::vector<std::uint64_t> parseSeeds(const std::string& s) {
-  std::vector<std::uint64_t> out;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, ',')) {
-    if (part.empty()) continue;
-    std::size_t dash = part.find("..");
-    std::size_t skip = 2;
-    if (dash == std::string::npos) {
-      dash = part.find('-');
-      skip = 1;
-    }
-    try {
-      if (dash == std::string::npos) {
-        out.push_back(std::stoull(part));
-      } else {
-        const auto a = std::stoull(part.substr(0, dash)), b = std::stoull(part.substr(dash + skip));
-        if (b < a || b - a > 100000) throw std::invalid_argument("range");
-        for (auto x = a; x <= b; ++x) out.push_back(x);
-      }
-    } catch (const std::exception&) {
-      throw CLI::ValidationError("--seeds", "'" + part + "': expected N, A-B or A..B");
-    }
+  try {
+    return parseSeedList(s);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--seeds", e.what());
   }
-  if (out.empty()) throw CLI::ValidationError("--seeds", "expected at least one seed");
-  return out;
 }
 
 void printSummary(const proto::Summary& s, const std::string& out_dir) {
@@ -201,6 +182,80 @@ int cmdRun(const RunArgs& a) {
   return rc;
 }
 
+struct SweepArgs {
+  std::string file;
+  bool local = false;
+  std::string slurm_dir;
+  bool submit = false;
+  bool wait = false;
+  std::string out;
+  unsigned threads = 1;
+  std::optional<std::uint32_t> task;
+  std::string task_list;
+  bool quiet = false;
+};
+
+std::string selfPath(const char* argv0) {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n > 0) return std::string(buf, static_cast<std::size_t>(n));
+  return argv0;
+}
+
+int cmdSweep(const SweepArgs& a, const char* argv0) {
+  const auto sw = loadSweepFile(a.file, app::validationEnv());
+  const auto build = app::simulationBuilder();
+  if (a.task) {
+    // One Slurm array task: its runs, one after another.
+    const auto ids = taskRunIds(a.task_list, *a.task);
+    const auto p = runSweepRuns(sw, ids, a.out, 1, build, app::validationEnv(), {},
+                                /*write_plan=*/false);
+    std::printf("task %u: %u ran, %u already done, %u failed\n", *a.task, p.ran, p.skipped, p.failed);
+    return p.failed ? kExitFailed : kExitOk;
+  }
+  if (!a.slurm_dir.empty()) {
+    const std::string script = writeSlurmScript(sw, a.slurm_dir, selfPath(argv0));
+    if (script.empty()) {
+      std::printf("%s: every run is done; nothing to submit\n", a.slurm_dir.c_str());
+      return kExitOk;
+    }
+    std::printf("wrote %s (%zu pending runs of %d)\n", script.c_str(),
+                pendingRunIds(sw, a.slurm_dir).size(), sw.plan.run_size());
+    if (!a.submit) return kExitOk;
+    const std::string cmd = std::string("sbatch --parsable") + (a.wait ? " --wait " : " ") + "\"" + script + "\"";
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0) {
+      std::fprintf(stderr, "sbatch failed (%d)\n", rc);
+      return kExitFailed;
+    }
+    return kExitOk;
+  }
+  const bool tty = !a.quiet && ::isatty(STDOUT_FILENO);
+  ProgressBar bar(stdout, tty, "sweep");
+  const auto p = runSweepRuns(sw, allRunIds(sw), a.out, a.threads, build, app::validationEnv(),
+                              [&](std::uint32_t d, std::uint32_t n) { bar.update(d, n); });
+  bar.finish();
+  std::printf("%s: %d runs in %d settings: %u ran, %u already done, %u failed; outputs in %s/runs/\n",
+              a.file.c_str(), sw.plan.run_size(), sw.plan.setting_size(), p.ran, p.skipped, p.failed,
+              a.out.c_str());
+  return p.failed ? kExitFailed : kExitOk;
+}
+
+int cmdMerge(const std::string& dir) {
+  const auto t = mergeSweep(dir, app::validationEnv());
+  for (const auto& s : t.setting()) {
+    std::string assign;
+    for (const auto& x : s.assignment()) assign += (assign.empty() ? "" : " ") + x;
+    for (const auto& m : s.metric()) {
+      if (m.name() != "success_rate" && m.name() != "mean_landing_error_m") continue;
+      std::printf("%s  %-40s %-22s %.4f  [%.4f, %.4f]  (%u runs)\n", s.id().c_str(),
+                  assign.c_str(), m.name().c_str(), m.mean(), m.ci95_low(), m.ci95_high(), s.runs());
+    }
+  }
+  std::printf("wrote %s/merged.csv and %s/merged.json\n", dir.c_str(), dir.c_str());
+  return kExitOk;
+}
+
 int cmdReplay(const std::string& log) {
   const auto r = replayLog(log, app::simulationBuilder(), app::validationEnv());
   std::printf("%s: %s\n", log.c_str(), r.message.c_str());
@@ -250,6 +305,25 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check a scenario file (exit 2 on errors)");
   validate->add_option("scenario", validate_path, "scenario file")->required();
 
+  SweepArgs sa;
+  auto* sweep = app.add_subcommand("sweep", "expand a sweep file and run it locally or on Slurm");
+  sweep->add_option("sweep", sa.file, "sweep file (.pbtxt)")->required();
+  auto* local = sweep->add_flag("--local", sa.local, "run every pending run on this machine");
+  sweep->add_option("--out", sa.out, "sweep folder for --local and --task")->default_val("sweep-out");
+  sweep->add_option("--threads", sa.threads, "parallel runs for --local")->check(CLI::Range(1u, 256u));
+  auto* slurm = sweep->add_option("--slurm", sa.slurm_dir, "write a Slurm job-array script for the pending runs into DIR");
+  sweep->add_flag("--submit", sa.submit, "with --slurm: submit the script with sbatch");
+  sweep->add_flag("--wait", sa.wait, "with --submit: wait for the job to finish (sbatch --wait)");
+  auto* task = sweep->add_option("--task", sa.task, "run one array task (used by the generated script)");
+  sweep->add_option("--task-list", sa.task_list, "the task list of --task");
+  sweep->add_flag("--quiet", sa.quiet, "no progress bar");
+  local->excludes(slurm);
+  task->excludes(local)->excludes(slurm);
+
+  std::string merge_dir;
+  auto* merge = app.add_subcommand("merge", "aggregate a sweep folder into merged.csv / merged.json");
+  merge->add_option("dir", merge_dir, "sweep folder")->required();
+
   std::string plugins_footer = "Built-in plugins:";
   for (const auto& [k, v] : plugins::builtinRegistry().list()) plugins_footer += "\n  " + k + "  " + v;
   plugins_footer += "\nExit codes: 0 success, 1 run failed, 2 bad input.";
@@ -269,6 +343,18 @@ int main(int argc, char** argv) {
     if (*run) return cmdRun(ra);
     if (*replay) return cmdReplay(replay_log);
     if (*validate) return cmdValidate(validate_path);
+    if (*sweep) {
+      if (!sa.local && sa.slurm_dir.empty() && !sa.task) {
+        std::fprintf(stderr, "sweep: expected --local, --slurm DIR or --task N\n");
+        return kExitBadInput;
+      }
+      if (sa.task && sa.task_list.empty()) {
+        std::fprintf(stderr, "sweep: --task needs --task-list\n");
+        return kExitBadInput;
+      }
+      return cmdSweep(sa, argv[0]);
+    }
+    if (*merge) return cmdMerge(merge_dir);
     std::fputs(app.help().c_str(), stdout);
     return kExitOk;
   } catch (const ScenarioError& e) {

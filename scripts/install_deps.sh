@@ -10,6 +10,7 @@ pkgs=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libssl-dev
   clang libclang-rt-14-dev
+  slurm-wlm munge
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -21,3 +21,4 @@ target_compile_definitions(engine_plugin_test PRIVATE
   TTSIM_WRONG_ABI_PLUGIN="$<TARGET_FILE:test_wrong_abi_plugin>")
 ttsim_test(engine_study_test SOURCES study_test.cc LIBS ttsim_app)
 ttsim_test(engine_progress_test SOURCES progress_test.cc LIBS ttsim_engine)
+ttsim_test(engine_sweep_test SOURCES sweep_test.cc LIBS ttsim_app)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -27,6 +28,7 @@ std::string slurp(const std::string& p) {
 LoadedScenario scenario() { return loadDefaultScenario(app::validationEnv()); }
 
 StudyResult run(std::uint64_t seed, std::uint32_t trials, const std::string& dir = "") {
+  if (!dir.empty()) std::filesystem::remove_all(dir);
   StudyOptions o;
   o.seed = seed;
   o.max_trials = trials;
@@ -79,6 +81,7 @@ TEST(Study, ResumeAfterAKillReachesTheUninterruptedDigest) {
   const std::string full = testing::TempDir() + "/study_full";
   const std::string cut = testing::TempDir() + "/study_cut";
   const auto whole = run(5, 40, full);
+  std::filesystem::remove_all(cut);
 
   StudyOptions o;
   o.seed = 5;
