@@ -212,7 +212,9 @@ void Primitive::step(double dt_s) {
     const double z0 = phase_.phase();
     const double zm = phase_.phaseAfter(h2);
     const double z1 = phase_.phaseAfter(h);
-    forcing(z0, f0_);
+    // η f(z0) is the previous sub-step's η f(z1) (same phase bits, same weights and η; start()
+    // computes it at z = 1), so only two basis evaluations per sub-step.
+    f0_.swap(f1_);
     forcing(zm, fm_);
     forcing(z1, f1_);
     const double k0 = gate(z0), km = gate(zm), k1 = gate(z1);

@@ -28,6 +28,13 @@ std::string fmt(double v) {
   return buf;
 }
 
+// Short form for titles.
+std::string shortNum(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
 class Csv {
  public:
   explicit Csv(const std::string& path) : path_(path), os_(path) {
@@ -315,9 +322,9 @@ void goalChangeStudy(const proto::PrimitiveStudy& s, const std::string& dir,
     result.add_file(file);
   };
   if (fig4) {
-    plot("fig4_position.svg", "Fig. 4: goal shifted by " + fmt(s.goal_shift_rad()) + " rad, " + dof_label,
+    plot("fig4_position.svg", "Fig. 4: goal shifted by " + shortNum(s.goal_shift_rad()) + " rad, " + dof_label,
          "position [rad]", demo.hit.position, &Run::y, goal(pd));
-    plot("fig4_velocity.svg", "Fig. 4: final velocity shifted by " + fmt(s.goal_velocity_shift_rad_s()) +
+    plot("fig4_velocity.svg", "Fig. 4: final velocity shifted by " + shortNum(s.goal_velocity_shift_rad_s()) +
          " rad/s, " + dof_label, "velocity [rad/s]", demo.hit.velocity, &Run::yd, goal_vel(pd));
   } else {
     plot("fig5_acceleration.svg", "Fig. 5: acceleration after the goal change, " + dof_label,

@@ -6,6 +6,7 @@ ttsim_test(primitives_test
     serialization_test.cc
     study_test.cc
   LIBS ttsim_primitives)
+target_compile_definitions(primitives_test PRIVATE TTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Proves the per-tick path allocates nothing: the primitive's sources are compiled here with
 # EIGEN_RUNTIME_NO_MALLOC (Eigen then checks set_is_malloc_allowed at every allocation), and the

@@ -115,6 +115,23 @@ TEST(PrimitiveStudy, Table2PerturbationsAndDeterminism) {
   }
 }
 
+// The shipped configuration files parse as PrimitiveStudy and validate (kind set, values sane).
+TEST(PrimitiveStudy, PaperConfigurationFilesParse) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(TTSIM_SOURCE_DIR) + "/scenarios/paper")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("primitives_", 0) != 0 || entry.path().extension() != ".pbtxt") continue;
+    const proto::PrimitiveStudy s = parse(slurp(entry.path().string()));
+    EXPECT_NE(s.kind(), proto::PRIMITIVE_STUDY_KIND_UNSPECIFIED) << name;
+    EXPECT_EQ(s.name() + ".pbtxt", name);
+    if (s.kind() == proto::PRIMITIVE_STUDY_TABLE2_PERTURBATION) {
+      EXPECT_EQ(s.perturbation_size(), 5) << name;
+    }
+    ++files;
+  }
+  EXPECT_EQ(files, 4);
+}
+
 TEST(PrimitiveStudy, RejectsBadConfiguration) {
   const std::string dir = ::testing::TempDir() + "/prim_bad";
   EXPECT_THROW(runPrimitiveStudy(parse("name: 'x'"), dir), std::invalid_argument);
