@@ -7,6 +7,7 @@ add_library(ttsim_primitives STATIC
   primitive.cc
   imitation.cc
   segmentation.cc
+  stroke_library.cc
   stroke_synthesis.cc
   serialization.cc
   svg_plot.cc

@@ -6,6 +6,7 @@
 
 #include "plugins/primitives/imitation.h"
 #include "plugins/primitives/segmentation.h"
+#include "plugins/primitives/stroke_library.h"
 #include "plugins/primitives/stroke_synthesis.h"
 #include "test_util.h"
 
@@ -194,6 +195,36 @@ TEST(StrokeSynthesis, DeterministicPerSeedAndIndex) {
   var /= 19999.0;
   EXPECT_NEAR(mean, 0.0, 0.03);
   EXPECT_NEAR(var, 1.0, 0.04);
+}
+
+}  // namespace
+}  // namespace ttsim::primitives
+
+namespace ttsim::primitives {
+namespace {
+
+TEST(StrokeLibrary, FourChainedSubmovementPrimitives) {
+  const SyntheticStroke stroke = synthesizeStroke(2, 0, StrokeOptions{});
+  const StrokePrimitives lib = imitateStroke(stroke.recording, stroke.contact_index, ImitationOptions{});
+  const double dt = stroke.recording.sample_period_s;
+  for (int i = 0; i < 4; ++i) {
+    const PrimitiveParameters& p = lib.primitive[static_cast<size_t>(i)];
+    const SampleRange r = lib.segments.segment[static_cast<size_t>(i)];
+    EXPECT_EQ(p.provenance.segment(), submovementName(static_cast<Submovement>(i)));
+    EXPECT_NEAR(p.duration_s, (r.last - r.first) * dt, 1e-12);
+    EXPECT_EQ(p.start_position, Eigen::VectorXd(stroke.recording.position.col(r.first)));
+    if (i > 0) {
+      EXPECT_EQ(p.start_position, lib.primitive[static_cast<size_t>(i - 1)].goal_position);
+      EXPECT_EQ(p.start_velocity, lib.primitive[static_cast<size_t>(i - 1)].goal_velocity);
+    }
+    Demonstration seg;
+    seg.sample_period_s = dt;
+    seg.position = stroke.recording.position.middleCols(r.first, r.last - r.first + 1);
+    EXPECT_LT(reproductionRmse(p, seg).maxCoeff(), 2e-3) << submovementName(static_cast<Submovement>(i));
+  }
+  // The hit ends at contact with the arm moving; the follow-through ends (almost) at rest.
+  EXPECT_GT(lib.primitive[1].goal_velocity.norm(), 1.0);
+  EXPECT_LT(lib.primitive[2].goal_velocity.norm(), 0.05 * lib.primitive[1].goal_velocity.norm());
 }
 
 }  // namespace
