@@ -267,7 +267,7 @@ void Primitive::changeGoal(const Eigen::Ref<const Eigen::VectorXd>& goal,
   checkSize(goal, "goal");
   checkSize(goal_velocity, "goal_velocity");
   const double t = phase_.timeS();
-  if (!(t < duration_s_)) {
+  if (!(duration_s_ - t >= kMinReplanHorizonS)) {
     throw std::logic_error("Primitive::changeGoal: movement is at/after T_f = " +
                            std::to_string(duration_s_) + " s (t = " + std::to_string(t) + " s)");
   }
@@ -299,11 +299,11 @@ void Primitive::changeGoal(const Eigen::Ref<const Eigen::VectorXd>& goal,
 void Primitive::changeDuration(double duration_s) {
   if (!started_) throw std::logic_error("Primitive::changeDuration: no movement started");
   const double t = phase_.timeS();
-  if (!(t < duration_s_)) {
+  if (!(duration_s_ - t >= kMinReplanHorizonS)) {
     throw std::logic_error("Primitive::changeDuration: movement is at/after T_f = " +
                            std::to_string(duration_s_) + " s");
   }
-  if (!(duration_s > t)) {
+  if (!(duration_s - t >= kMinReplanHorizonS)) {
     throw std::invalid_argument("duration_s: expected > current time " + std::to_string(t) +
                                 " s, got " + std::to_string(duration_s));
   }

@@ -53,6 +53,10 @@ Formulation fromProto(proto::PrimitiveFormulation formulation);
 
 // Below this demo amplitude [rad] the Ijspeert/Kober amplitude scaling is disabled (η = 1).
 inline constexpr double kMinAmplitudeRad = 1e-6;
+// Shortest remaining time [s] a goal or duration change may re-plan over: the quintic's
+// coefficients grow like 1/h⁵, so a re-plan in the last instant would command unbounded
+// accelerations.
+inline constexpr double kMinReplanHorizonS = 1e-4;
 
 // The immutable description of a primitive (what imitation produces and what is serialised).
 // All vectors have size dofs(); weights is dofs() × basis.size().
@@ -115,13 +119,13 @@ class Primitive {
   void startAsDemonstrated();
 
   // New g_f [rad] / ġ_f [rad/s] during the movement. \throws std::logic_error before start() or
-  // at/after T_f (nothing left to re-plan), std::invalid_argument on sizes.
+  // if less than kMinReplanHorizonS is left before T_f, std::invalid_argument on sizes.
   void changeGoal(const Eigen::Ref<const Eigen::VectorXd>& goal,
                   const Eigen::Ref<const Eigen::VectorXd>& goal_velocity,
                   ReplanMode mode = ReplanMode::kFromCurrentState);
   // New total duration T_f [s] (measured from start) during the movement.
-  // \throws std::logic_error before start() or at/after the current T_f, std::invalid_argument
-  // unless duration_s > timeS().
+  // \throws std::logic_error before start() or if less than kMinReplanHorizonS is left before
+  // the current T_f, std::invalid_argument unless duration_s >= timeS() + kMinReplanHorizonS.
   void changeDuration(double duration_s);
 
   // Advances by dt_s [s] (> 0). \throws std::logic_error before start(), std::invalid_argument
