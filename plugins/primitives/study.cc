@@ -308,7 +308,8 @@ void goalChangeStudy(const proto::PrimitiveStudy& s, const std::string& dir,
   // Plots of the plot DoF.
   std::vector<double> td;
   for (Eigen::Index k = 0; k < demo.hit.position.cols(); ++k) td.push_back(k * demo.hit.sample_period_s);
-  const std::string dof_label = "DoF " + std::to_string(pd);
+  const std::string dof_label = "DoF " + std::to_string(pd) +
+                                (change_at > 0.0 ? ", changed at " + shortNum(s.change_time_fraction()) + " T_f" : "");
   const double T = demo.primitive[0].duration_s;
   auto plot = [&](const std::string& file, const std::string& title, const std::string& ylabel,
                   const Eigen::MatrixXd& demo_m, const Eigen::MatrixXd Run::*member, double desired) {
