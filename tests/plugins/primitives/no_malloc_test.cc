@@ -1,4 +1,5 @@
-// The per-tick path (step, changeGoal, changeDuration) performs no heap allocation: Eigen's
+// The per-tick path (step, changeGoal, changeDuration, rollout into caller storage) performs no
+// heap allocation: Eigen's
 // runtime check (EIGEN_RUNTIME_NO_MALLOC, defined for this target and the primitive sources it
 // compiles) plus a count of global operator new calls.
 #include <atomic>
@@ -53,8 +54,17 @@ TEST(PrimitiveNoMalloc, StepAndOnlineChangesDoNotAllocate) {
     prim.changeGoal(goal, goal_vel);
     for (int k = 0; k < 50; ++k) prim.step(0.002);
     prim.changeDuration(0.45);
-    for (int k = 0; k < 100; ++k) prim.step(0.002);
+    for (int k = 0; k < 20; ++k) prim.step(0.002);
+    prim.changeGoal(goal, goal_vel, ReplanMode::kFromStart);
+    for (int k = 0; k < 20; ++k) prim.step(0.002);
     Eigen::internal::set_is_malloc_allowed(true);
+    // Batch roll-out into caller storage (allocated before the check).
+    Eigen::MatrixXd y(7, 61), yd(7, 61), ydd(7, 61);
+    const long before_rollout = g_news.load();
+    Eigen::internal::set_is_malloc_allowed(false);
+    prim.rollout(0.002, 60, y, yd, ydd);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(g_news.load(), before_rollout) << formulationName(f);
     EXPECT_EQ(g_news.load(), before) << formulationName(f);
     EXPECT_TRUE(prim.position().allFinite());
   }
