@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "apps/builder.h"
+#include "apps/primitive_run.h"
 #include "engine/plugin_registry.h"
 #include "engine/progress.h"
 #include "engine/study.h"
@@ -96,6 +97,11 @@ int cmdRun(const RunArgs& a) {
     opt.max_trials = a.trials;
     opt.out_dir = a.out;
     opt.progress = [&](std::uint32_t d, std::uint32_t n) { bar.update(d, n); };
+    if (scs[0].scenario.has_primitive_study()) {
+      const auto r = app::runPrimitiveScenario(scs[0], opt.seed, a.out);
+      printSummary(r.summary, a.out);
+      return kExitOk;
+    }
     const auto r = runStudy(scs[0], build, opt);
     bar.finish();
     printSummary(r.summary, a.out);
@@ -148,7 +154,9 @@ int cmdRun(const RunArgs& a) {
       opt.out_dir = jobs[i].dir;
       opt.progress = [&](std::uint32_t, std::uint32_t) { bar.update(++done, total); };
       try {
-        results[i] = runStudy(*jobs[i].sc, build, opt);
+        results[i] = jobs[i].sc->scenario.has_primitive_study()
+                         ? app::runPrimitiveScenario(*jobs[i].sc, opt.seed, opt.out_dir)
+                         : runStudy(*jobs[i].sc, build, opt);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }

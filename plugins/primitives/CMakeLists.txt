@@ -15,8 +15,3 @@ add_library(ttsim_primitives STATIC
 target_include_directories(ttsim_primitives PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ttsim_primitives PUBLIC ttsim_proto Eigen3::Eigen)
 ttsim_warnings(ttsim_primitives)
-
-# Developer runner for scenarios/paper/primitives_*.pbtxt (until `ttsim run` dispatches them).
-add_executable(ttsim_primitive_study tools/run_study.cc)
-target_link_libraries(ttsim_primitive_study PRIVATE ttsim_primitives)
-ttsim_warnings(ttsim_primitive_study)

@@ -5,7 +5,7 @@ ttsim_test(primitives_test
     imitation_test.cc
     serialization_test.cc
     study_test.cc
-  LIBS ttsim_primitives)
+  LIBS ttsim_primitives ttsim_engine)
 target_compile_definitions(primitives_test PRIVATE TTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Proves the per-tick path allocates nothing: the primitive's sources are compiled here with

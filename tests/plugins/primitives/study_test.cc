@@ -7,6 +7,8 @@
 #include <google/protobuf/text_format.h>
 #include <gtest/gtest.h>
 
+#include "engine/scenario.h"
+
 #include "plugins/primitives/study.h"
 
 namespace ttsim::primitives {
@@ -115,13 +117,16 @@ TEST(PrimitiveStudy, Table2PerturbationsAndDeterminism) {
   }
 }
 
-// The shipped configuration files parse as PrimitiveStudy and validate (kind set, values sane).
+// The shipped configuration files are scenarios with a primitive_study block (kind set, values sane).
 TEST(PrimitiveStudy, PaperConfigurationFilesParse) {
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(TTSIM_SOURCE_DIR) + "/scenarios/paper")) {
     const std::string name = entry.path().filename().string();
     if (name.rfind("primitives_", 0) != 0 || entry.path().extension() != ".pbtxt") continue;
-    const proto::PrimitiveStudy s = parse(slurp(entry.path().string()));
+    // Each is a scenario file whose primitive_study block `ttsim run` dispatches.
+    const LoadedScenario sc = loadScenarioFile(entry.path().string());
+    ASSERT_TRUE(sc.scenario.has_primitive_study()) << name;
+    const proto::PrimitiveStudy& s = sc.scenario.primitive_study();
     EXPECT_NE(s.kind(), proto::PRIMITIVE_STUDY_KIND_UNSPECIFIED) << name;
     EXPECT_EQ(s.name() + ".pbtxt", name);
     if (s.kind() == proto::PRIMITIVE_STUDY_TABLE2_PERTURBATION) {

@@ -1,0 +1,74 @@
+#include "apps/primitive_run.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "engine/sha256.h"
+#include "plugins/primitives/study.h"
+
+namespace ttsim::app {
+
+StudyResult runPrimitiveScenario(const LoadedScenario& sc, std::uint64_t seed,
+                                 const std::string& out_dir) {
+  proto::PrimitiveStudy study = sc.scenario.primitive_study();
+  study.set_seed(seed);
+  ::mkdir(out_dir.c_str(), 0755);
+  const auto t0 = std::chrono::steady_clock::now();
+  proto::PrimitiveStudyResult result;
+  try {
+    result = primitives::runPrimitiveStudy(study, out_dir);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError({{sc.path, 0, 0, std::string("primitive_study: ") + e.what()}});
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  Sha256 h;
+  h.update(std::string_view("ttsim-primitive-study-v1"));
+  h.update(sc.sha256);
+  h.updateU64(seed);
+  std::string bytes;
+  result.SerializeToString(&bytes);
+  h.update(bytes);
+
+  StudyResult r;
+  r.completed = true;
+  r.digest_hex = Sha256::hex(h.finish());
+  auto& s = r.summary;
+  s.set_scenario(sc.scenario.name().empty() ? sc.path : sc.scenario.name());
+  s.set_scenario_sha256(sc.sha256);
+  s.set_seed(seed);
+  s.set_trials(0);
+  s.set_digest(r.digest_hex);
+  s.set_wall_time_s(wall);
+
+  google::protobuf::util::JsonPrintOptions jo;
+  jo.add_whitespace = true;
+  jo.always_print_primitive_fields = true;
+  jo.preserve_proto_field_names = true;
+  std::string json;
+  (void)google::protobuf::util::MessageToJsonString(s, &json, jo);
+  std::ofstream(out_dir + "/summary.json") << json;
+  proto::Manifest m;
+  m.set_ttsim_version(ttsimVersion());
+  m.set_scenario_path(sc.path);
+  m.set_scenario_text(sc.canonical_text);
+  m.set_scenario_sha256(sc.sha256);
+  m.set_seed(seed);
+  m.set_build_flags(buildFlags());
+  for (auto& [k, v] : libraryVersions()) {
+    auto* l = m.add_library();
+    l->set_name(k);
+    l->set_version(v);
+  }
+  json.clear();
+  jo.always_print_primitive_fields = false;
+  (void)google::protobuf::util::MessageToJsonString(m, &json, jo);
+  std::ofstream(out_dir + "/manifest.json") << json;
+  return r;
+}
+
+}  // namespace ttsim::app
