@@ -360,7 +360,7 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
 
   // plugins: unique names, known types or a library, non-negative latency
   {
-    std::set<std::string> names = {"launcher", "ball", "referee", "engine"};
+    std::set<std::string> names = {"launcher", "ball", "referee", "tracer", "engine", "arm"};
     for (int i = 0; i < s.plugin_size(); ++i) {
       const auto& p = s.plugin(i);
       const Checker pc = root.child("plugin", i);
@@ -385,6 +385,12 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
         if (p.subscribe(j).empty()) pc.fail("subscribe", "\"\"", "a topic name", j);
       }
     }
+  }
+
+  // recording
+  {
+    const Checker rc = root.child("recording");
+    rc.range("trace_rate_hz", 0, 10000, false, false, "a rate in Hz (0 = no trace)");
   }
 
   // realtime: the pacer's period must be a whole number of nanoseconds

@@ -3,6 +3,7 @@
 #include "models/world/ballistic_ball.h"
 #include "models/world/launcher.h"
 #include "models/world/referee.h"
+#include "models/world/tracer.h"
 
 namespace ttsim::models {
 
@@ -15,6 +16,9 @@ void addWorld(Simulation& sim, const LoadedScenario& sc) {
   sim.add(std::make_unique<Launcher>("launcher", s, *ball_ptr));
   sim.add(std::move(ball));
   sim.add(std::make_unique<Referee>("referee", s));
+  if (s.recording().trace_rate_hz() > 0) {
+    sim.add(std::make_unique<Tracer>("tracer", s.recording(), *ball_ptr));
+  }
 }
 
 }  // namespace ttsim::models

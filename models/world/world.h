@@ -1,5 +1,5 @@
 // Assembles the world models of a scenario into a simulation, in their fixed source order:
-// launcher, ball, referee (the arm will join before the ball).
+// launcher, ball, referee, then the tracer if recording is on (the arm will join before the ball).
 #pragma once
 
 #include "engine/scenario.h"

@@ -169,3 +169,40 @@ TEST(Referee, JudgesStrokesAsThePaperDoes) {
 
 }  // namespace
 }  // namespace ttsim::models
+
+namespace ttsim::models {
+namespace {
+
+// Observation invariance: a tracer at any rate changes no contact time or state bit.
+TEST(Tracer, TracingAtAnyRateLeavesThePhysicsBitIdentical) {
+  auto contacts = [](unsigned rate) {
+    auto s = loadScenarioText(
+        "schema_version: 1\nstudy { phase { name: \"m\" trials: 5 } }\nrecording { trace_rate_hz: " +
+            std::to_string(rate) + " }\n",
+        "t");
+    Simulation sim(simulationConfig(s.scenario, 3));
+    addWorld(sim, s);
+    auto& log = sim.add(std::make_unique<ContactLog>());
+    std::vector<double> bits;
+    for (std::uint32_t t = 0; t < 5; ++t) {
+      proto::TrialRecord rec;
+      sim.runTrial(t, rec);
+      if (rate) {
+        EXPECT_GT(rec.trace().ball_size(), 0);
+        EXPECT_EQ(rec.trace().contact_size(), static_cast<int>(rec.contacts()));
+      }
+    }
+    for (const auto& c : log.contacts) {
+      bits.insert(bits.end(), {c.t_s(), c.px(), c.py(), c.pz(), c.vx_out(), c.vy_out(), c.vz_out()});
+    }
+    return bits;
+  };
+  const auto none = contacts(0);
+  ASSERT_FALSE(none.empty());
+  EXPECT_EQ(none, contacts(37));
+  EXPECT_EQ(none, contacts(60));
+  EXPECT_EQ(none, contacts(1000));
+}
+
+}  // namespace
+}  // namespace ttsim::models
