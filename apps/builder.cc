@@ -1,16 +1,10 @@
 #include "apps/builder.h"
 
+#include "engine/files.h"
 #include "models/world/world.h"
 #include "plugins/builtin/builtin.h"
 
 namespace ttsim::app {
-
-namespace {
-std::string dirOf(const std::string& path) {
-  const auto pos = path.find_last_of('/');
-  return pos == std::string::npos ? std::string(".") : path.substr(0, pos);
-}
-}  // namespace
 
 SimulationBuilder simulationBuilder() {
   return [](Simulation& sim, const LoadedScenario& sc) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 
+#include "engine/files.h"
 #include "engine/sha256.h"
 #include "plugins/primitives/study.h"
 
@@ -15,7 +16,7 @@ StudyResult runPrimitiveScenario(const LoadedScenario& sc, std::uint64_t seed,
                                  const std::string& out_dir) {
   proto::PrimitiveStudy study = sc.scenario.primitive_study();
   study.set_seed(seed);
-  ::mkdir(out_dir.c_str(), 0755);
+  makeDirs(out_dir);
   const auto t0 = std::chrono::steady_clock::now();
   proto::PrimitiveStudyResult result;
   try {
@@ -45,13 +46,7 @@ StudyResult runPrimitiveScenario(const LoadedScenario& sc, std::uint64_t seed,
   s.set_digest(r.digest_hex);
   s.set_wall_time_s(wall);
 
-  google::protobuf::util::JsonPrintOptions jo;
-  jo.add_whitespace = true;
-  jo.always_print_primitive_fields = true;
-  jo.preserve_proto_field_names = true;
-  std::string json;
-  (void)google::protobuf::util::MessageToJsonString(s, &json, jo);
-  std::ofstream(out_dir + "/summary.json") << json;
+  writeFileAtomic(out_dir + "/summary.json", toJson(s, /*print_defaults=*/true));
   proto::Manifest m;
   m.set_ttsim_version(ttsimVersion());
   m.set_scenario_path(sc.path);
@@ -64,10 +59,7 @@ StudyResult runPrimitiveScenario(const LoadedScenario& sc, std::uint64_t seed,
     l->set_name(k);
     l->set_version(v);
   }
-  json.clear();
-  jo.always_print_primitive_fields = false;
-  (void)google::protobuf::util::MessageToJsonString(m, &json, jo);
-  std::ofstream(out_dir + "/manifest.json") << json;
+  writeFileAtomic(out_dir + "/manifest.json", toJson(m));
   return r;
 }
 

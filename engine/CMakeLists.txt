@@ -26,6 +26,7 @@ add_library(ttsim_engine STATIC
   recorder.cc
   study.cc
   sweep.cc
+  files.cc
   pacer.cc
   progress.cc
   ${DEFAULT_SCENARIO_CC}

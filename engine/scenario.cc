@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "engine/files.h"
 #include "engine/sha256.h"
 #include "engine/time.h"
 
@@ -58,45 +59,6 @@ std::string canonicalText(const proto::Scenario& s) {
 }
 
 namespace {
-
-// Collects parser errors with 1-based positions.
-class Collector : public google::protobuf::io::ErrorCollector {
- public:
-  Collector(std::string file, std::vector<Diagnostic>* out) : file_(std::move(file)), out_(out) {}
-  void AddError(int line, google::protobuf::io::ColumnNumber col,
-                const std::string& message) override {
-    // protobuf reports a missing '}' at end of file as "Expected identifier, got: ".
-    if (message == "Expected identifier, got: ") {
-      out_->push_back({file_, line + 1, col + 1, "unexpected end of file: expected a field or '}'"});
-      return;
-    }
-    out_->push_back({file_, line + 1, col + 1, message});
-  }
-  void AddWarning(int line, google::protobuf::io::ColumnNumber col,
-                  const std::string& message) override {
-    out_->push_back({file_, line + 1, col + 1, "warning: " + message});
-  }
-
- private:
-  std::string file_;
-  std::vector<Diagnostic>* out_;
-};
-
-bool parseStrict(const std::string& text, const std::string& label, proto::Scenario* msg,
-                 TextFormat::ParseInfoTree* tree, std::vector<Diagnostic>* diags) {
-  Collector collector(label, diags);
-  TextFormat::Parser parser;
-  parser.RecordErrorsTo(&collector);
-  parser.AllowUnknownField(false);
-  parser.AllowUnknownExtension(false);
-  parser.AllowPartialMessage(false);
-  parser.SetRecursionLimit(32);
-  if (tree) parser.WriteLocationsTo(tree);
-  const std::size_t before = diags->size();
-  const bool ok = parser.ParseFromString(text, msg);
-  if (!ok && diags->size() == before) diags->push_back({label, 0, 0, "could not parse"});
-  return ok;
-}
 
 // ---------------------------------------------------------------------------------------
 // Semantic validation with source locations.
@@ -412,12 +374,12 @@ LoadedScenario finish(const std::string& text, const std::string& label,
   std::vector<Diagnostic> diags;
   proto::Scenario user;
   TextFormat::ParseInfoTree tree;
-  if (!parseStrict(text, label, &user, &tree, &diags)) throw ScenarioError(diags);
+  if (!parseTextStrict(text, label, &user, &tree, &diags)) throw ScenarioError(diags);
 
   proto::Scenario merged;
   {
     std::vector<Diagnostic> d;
-    if (!parseStrict(defaultsLayerText(), "<defaults>", &merged, nullptr, &d)) {
+    if (!parseTextStrict(defaultsLayerText(), "<defaults>", &merged, nullptr, &d)) {
       throw std::logic_error("embedded defaults layer does not parse: " + joinDiagnostics(d));
     }
   }
@@ -450,12 +412,13 @@ LoadedScenario loadScenarioText(const std::string& text, const std::string& labe
 }
 
 LoadedScenario loadScenarioFile(const std::string& path, const ValidationEnv& env) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError({{path, 0, 0, "cannot open scenario file"}});
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ScenarioError({{path, 0, 0, "cannot read scenario file"}});
-  return finish(ss.str(), path, env);
+  std::string text;
+  try {
+    text = readFile(path);
+  } catch (const std::runtime_error&) {
+    throw ScenarioError({{path, 0, 0, "cannot open scenario file"}});
+  }
+  return finish(text, path, env);
 }
 
 LoadedScenario loadDefaultScenario(const ValidationEnv& env) {

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/files.h"
 #include "engine/pacer.h"
 #include "engine/plugin_registry.h"
 #include "engine/recorder.h"
@@ -78,38 +79,6 @@ std::string chainNext(const std::string& prev, const std::string& trial_digest) 
   h.update(prev);
   h.update(trial_digest);
   return bytesOf(h.finish());
-}
-
-void mkdirs(const std::string& dir) {
-  std::string cur;
-  std::stringstream ss(dir);
-  std::string part;
-  if (!dir.empty() && dir[0] == '/') cur = "/";
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) continue;
-    cur += part + "/";
-    if (::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) {
-      throw std::runtime_error(dir + ": cannot create output folder");
-    }
-  }
-}
-
-void writeFileAtomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw std::runtime_error(tmp + ": cannot write");
-    // Flushed to the OS, then renamed over the old file: a killed process leaves either the
-    // old or the new checkpoint, never a torn one. (No fsync: surviving power loss is not
-    // worth a disk flush per trial.)
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
-                    std::fflush(f) == 0;
-    std::fclose(f);
-    if (!ok) throw std::runtime_error(tmp + ": write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error(path + ": cannot replace");
-  }
 }
 
 const char* outcomeName(proto::Outcome o) { return proto::Outcome_Name(o).c_str(); }
@@ -251,18 +220,13 @@ struct Run {
 
   void openFresh() {
     if (opt.out_dir.empty()) return;
-    mkdirs(opt.out_dir);
+    makeDirs(opt.out_dir);
     log.emplace(LogWriter::create(path("log.ttlog")));
     proto::LogRecord rec;
     *rec.mutable_manifest() = manifest();
     log->append(rec);
     // The manifest also as JSON, for people and scripts.
-    std::string json;
-    google::protobuf::util::JsonPrintOptions jo;
-    jo.add_whitespace = true;
-    jo.preserve_proto_field_names = true;
-    (void)google::protobuf::util::MessageToJsonString(rec.manifest(), &json, jo);
-    writeFileAtomic(path("manifest.json"), json);
+    writeFileAtomic(path("manifest.json"), toJson(rec.manifest()));
     csv = std::fopen(path("trials.csv").c_str(), "wb");
     if (!csv) throw std::runtime_error(path("trials.csv") + ": cannot write");
     const std::string h = csvHeader();
@@ -374,13 +338,7 @@ struct Run {
       rt->set_lateness_max_us(static_cast<double>(rep.lateness.max()) / 1e3);
     }
     if (!opt.out_dir.empty() && completed) {
-      std::string json;
-      google::protobuf::util::JsonPrintOptions jo;
-      jo.add_whitespace = true;
-      jo.always_print_primitive_fields = true;
-      jo.preserve_proto_field_names = true;
-      (void)google::protobuf::util::MessageToJsonString(s, &json, jo);
-      writeFileAtomic(path("summary.json"), json);
+      writeFileAtomic(path("summary.json"), toJson(s, /*print_defaults=*/true));
     }
     return res;
   }
@@ -413,13 +371,8 @@ StudyResult resumeStudy(const std::string& dir, const SimulationBuilder& build,
   const proto::Manifest m = readManifest(lr, log_path);
 
   proto::Checkpoint cp;
-  {
-    std::ifstream in(dir + "/checkpoint.pb", std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (!in || !cp.ParseFromString(ss.str())) {
-      throw std::runtime_error(dir + ": no readable checkpoint.pb to resume from");
-    }
+  if (!fileExists(dir + "/checkpoint.pb") || !cp.ParseFromString(readFile(dir + "/checkpoint.pb"))) {
+    throw std::runtime_error(dir + ": no readable checkpoint.pb to resume from");
   }
   LoadedScenario sc = loadScenarioText(m.scenario_text(), m.scenario_path(), env);
   sc.path = m.scenario_path();

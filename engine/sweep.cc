@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "engine/files.h"
 #include "engine/sha256.h"
 
 namespace ttsim {
@@ -60,65 +61,6 @@ std::vector<std::uint64_t> parseSeedList(const std::string& s) {
 }
 
 namespace {
-
-std::string readFile(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(p + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-bool exists(const std::string& p) {
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
-}
-void mkdirs(const std::string& dir) {
-  std::string cur;
-  std::stringstream ss(dir);
-  std::string part;
-  if (!dir.empty() && dir[0] == '/') cur = "/";
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) continue;
-    cur += part + "/";
-    ::mkdir(cur.c_str(), 0755);
-  }
-}
-void writeFile(const std::string& path, const std::string& bytes) {
-  // A temporary name of this process and thread: array tasks may write side by side.
-  std::ostringstream tmp_name;
-  tmp_name << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
-  const std::string tmp = tmp_name.str();
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << bytes;
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": cannot write");
-}
-std::string dirOf(const std::string& path) {
-  const auto pos = path.find_last_of('/');
-  return pos == std::string::npos ? std::string(".") : path.substr(0, pos);
-}
-std::string json(const Message& m) {
-  std::string out;
-  google::protobuf::util::JsonPrintOptions o;
-  o.add_whitespace = true;
-  o.preserve_proto_field_names = true;
-  (void)google::protobuf::util::MessageToJsonString(m, &out, o);
-  return out;
-}
-
-class Collector : public google::protobuf::io::ErrorCollector {
- public:
-  Collector(std::string file, std::vector<Diagnostic>* out) : file_(std::move(file)), out_(out) {}
-  void AddError(int line, google::protobuf::io::ColumnNumber col, const std::string& m) override {
-    out_->push_back({file_, line + 1, col + 1, m});
-  }
-
- private:
-  std::string file_;
-  std::vector<Diagnostic>* out_;
-};
 
 // Set `path` ("a.b[2].c", "plugin[name].x") in `msg` to the text-format `value`.
 // Returns an empty string on success, else what was wrong.
@@ -203,13 +145,7 @@ LoadedSweep loadSweepFile(const std::string& path, const ValidationEnv& env) {
   LoadedSweep out;
   out.path = path;
   TextFormat::ParseInfoTree tree;
-  {
-    Collector c(path, &diags);
-    TextFormat::Parser p;
-    p.RecordErrorsTo(&c);
-    p.WriteLocationsTo(&tree);
-    if (!p.ParseFromString(text, &out.sweep)) throw ScenarioError(diags);
-  }
+  if (!parseTextStrict(text, path, &out.sweep, &tree, &diags)) throw ScenarioError(diags);
   const proto::Sweep& sw = out.sweep;
   const auto* desc = sw.GetDescriptor();
   auto loc = [&](const char* field, int index = -1, const TextFormat::ParseInfoTree* t = nullptr) {
@@ -236,10 +172,7 @@ LoadedSweep loadSweepFile(const std::string& path, const ValidationEnv& env) {
   proto::Scenario user;
   {
     std::vector<Diagnostic> d;
-    Collector c(base_path, &d);
-    TextFormat::Parser p;
-    p.RecordErrorsTo(&c);
-    if (!p.ParseFromString(readFile(base_path), &user)) throw ScenarioError(d);
+    if (!parseTextStrict(readFile(base_path), base_path, &user, nullptr, &d)) throw ScenarioError(d);
   }
 
   std::vector<std::uint64_t> seeds;
@@ -365,7 +298,7 @@ std::string runDir(const std::string& out_dir, const std::string& run_id) {
 
 RunState runState(const LoadedSweep& sw, const proto::SweepRun& run, const std::string& out) {
   const std::string d = runDir(out, run.id());
-  if (exists(d + "/summary.json")) {
+  if (fileExists(d + "/summary.json")) {
     proto::Manifest m;
     try {
       if (google::protobuf::util::JsonStringToMessage(readFile(d + "/manifest.json"), &m).ok() &&
@@ -376,8 +309,8 @@ RunState runState(const LoadedSweep& sw, const proto::SweepRun& run, const std::
     }
     return RunState::kFailed;  // outputs that do not belong to this sweep: redo
   }
-  if (exists(d + "/FAILED")) return RunState::kFailed;
-  if (exists(d + "/checkpoint.pb")) return RunState::kPartial;
+  if (fileExists(d + "/FAILED")) return RunState::kFailed;
+  if (fileExists(d + "/checkpoint.pb")) return RunState::kPartial;
   return RunState::kMissing;
 }
 
@@ -400,9 +333,9 @@ SweepProgress runSweepRuns(const LoadedSweep& sw, const std::vector<std::string>
                            const SimulationBuilder& build, const ValidationEnv& env,
                            const std::function<void(std::uint32_t, std::uint32_t)>& progress,
                            bool write_plan) {
-  mkdirs(out + "/runs");
+  makeDirs(out + "/runs");
   // The plan is written by whoever starts the sweep; Slurm array tasks find it in place.
-  if (write_plan) writeFile(out + "/sweep.json", json(sw.plan));
+  if (write_plan) writeFileAtomic(out + "/sweep.json", toJson(sw.plan));
   std::map<std::string, const proto::SweepRun*> by_id;
   for (const auto& r : sw.plan.run()) by_id[r.id()] = &r;
   std::vector<const proto::SweepRun*> todo;
@@ -441,7 +374,7 @@ SweepProgress runSweepRuns(const LoadedSweep& sw, const std::vector<std::string>
           }
           ++ran;
         } catch (const std::exception& e) {
-          mkdirs(d);
+          makeDirs(d);
           std::ofstream(d + "/FAILED") << e.what() << "\n";
           ++failed;
         }
@@ -463,17 +396,17 @@ std::string writeSlurmScript(const LoadedSweep& sw, const std::string& out,
                              const std::string& ttsim_binary) {
   const auto pending = pendingRunIds(sw, out);
   if (pending.empty()) return "";
-  mkdirs(out + "/slurm/logs");
+  makeDirs(out + "/slurm/logs");
   // Array tasks may start in another working directory: every path in the script is absolute.
   auto absolute = [](const std::string& p) {
     char buf[PATH_MAX];
     return ::realpath(p.c_str(), buf) ? std::string(buf) : p;
   };
-  mkdirs(out + "/runs");
-  writeFile(out + "/sweep.json", json(sw.plan));
+  makeDirs(out + "/runs");
+  writeFileAtomic(out + "/sweep.json", toJson(sw.plan));
   // A new generation per submission: earlier lists stay valid for jobs still running.
   int gen = 0;
-  while (exists(out + "/slurm/tasks-" + std::to_string(gen) + ".txt")) ++gen;
+  while (fileExists(out + "/slurm/tasks-" + std::to_string(gen) + ".txt")) ++gen;
   const std::string list = absolute(out) + "/slurm/tasks-" + std::to_string(gen) + ".txt";
   const std::string out_abs = absolute(out), sweep_abs = absolute(sw.path);
   const auto& cfg = sw.sweep.slurm();
@@ -486,7 +419,7 @@ std::string writeSlurmScript(const LoadedSweep& sw, const std::string& out,
     }
     tasks << "\n";
   }
-  writeFile(list, tasks.str());
+  writeFileAtomic(list, tasks.str());
   const std::string bin = cfg.ttsim().empty() ? ttsim_binary : cfg.ttsim();
   std::ostringstream sh;
   sh << "#!/bin/bash\n"
@@ -506,7 +439,7 @@ std::string writeSlurmScript(const LoadedSweep& sw, const std::string& out,
      << "exec \"" << bin << "\" sweep \"" << sweep_abs << "\" --task \"$SLURM_ARRAY_TASK_ID\" --task-list \""
      << list << "\" --out \"" << out_abs << "\"\n";
   const std::string script = out + "/slurm/sweep-" + std::to_string(gen) + ".sbatch";
-  writeFile(script, sh.str());
+  writeFileAtomic(script, sh.str());
   ::chmod(script.c_str(), 0755);
   return script;
 }
@@ -565,7 +498,7 @@ proto::MergedTable mergeSweep(const std::string& out, const ValidationEnv&) {
     for (const auto& r : plan.run()) {
       if (r.setting() != st.index()) continue;
       const std::string d = runDir(out, r.id());
-      if (!exists(d + "/summary.json")) {
+      if (!fileExists(d + "/summary.json")) {
         missing.push_back(r.id());
         continue;
       }
@@ -638,8 +571,8 @@ proto::MergedTable mergeSweep(const std::string& out, const ValidationEnv&) {
       csv << "\"\n";
     }
   }
-  writeFile(out + "/merged.csv", csv.str());
-  writeFile(out + "/merged.json", json(table));
+  writeFileAtomic(out + "/merged.csv", csv.str());
+  writeFileAtomic(out + "/merged.json", toJson(table));
   return table;
 }
 
