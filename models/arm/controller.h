@@ -1,0 +1,46 @@
+// The WAM's joint controller at 500 Hz: computed torque (inverse-dynamics feed-forward plus
+// PD), per-joint torque saturation. The torque it returns is held for one control period
+// (zero-order hold) by the plant.
+//
+//   τ = ID(q_d, q̇_d, q̈_d) + Kp (q_d − q) + Kd (q̇_d − q̇),   τ_i ← clamp(τ_i, −τmax_i, τmax_i)
+//
+// The feed-forward is evaluated on the desired state (as SL's feed-forward controllers do),
+// so it is smooth and noise-free; the PD gains are libbarrett's (wam7w.conf). The model
+// used for the feed-forward is whatever WamPlant is passed in: the true plant by default,
+// another parameter set to study mismatch.
+#pragma once
+
+#include "arm.pb.h"
+#include "models/arm/arm_interface.h"
+
+namespace ttsim::arm {
+
+class WamPlant;
+
+class ComputedTorqueController {
+ public:
+  /// Gains and torque limits from validated parameters.
+  explicit ComputedTorqueController(const proto::ArmParams& params);
+
+  /// The saturated torque for one tick into `torque_Nm`; returns true if any joint was
+  /// clipped. `model` provides the inverse dynamics (its scratch state is used).
+  bool compute(const WamPlant& model, const Vector7d& q, const Vector7d& qd, const Vector7d& q_d,
+               const Vector7d& qd_d, const Vector7d& qdd_d, Vector7d& torque_Nm) const;
+
+  /// The feedback and saturation part alone (pure Eigen, allocation-free):
+  /// τ = τ_ff + Kp (q_d − q) + Kd (q̇_d − q̇), clipped. Returns true if clipped.
+  bool feedback(const Vector7d& torque_ff, const Vector7d& q, const Vector7d& qd,
+                const Vector7d& q_d, const Vector7d& qd_d, Vector7d& torque_Nm) const;
+
+  /// Clip each |τ_i| to τmax_i; returns true if any was clipped.
+  bool saturate(Vector7d& torque_Nm) const;
+
+  const Vector7d& kp() const { return kp_; }
+  const Vector7d& kd() const { return kd_; }
+  const Vector7d& torqueMax_Nm() const { return torque_max_; }
+
+ private:
+  Vector7d kp_, kd_, torque_max_;
+};
+
+}  // namespace ttsim::arm

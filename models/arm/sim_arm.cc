@@ -1,0 +1,447 @@
+#include "models/arm/sim_arm.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "models/arm/arm_params.h"
+#include "models/arm/trajectory.h"
+
+namespace ttsim::arm {
+namespace {
+
+// A fixed desired state (the per-tick setpoints of proto::ArmCommand TRACK).
+class SetpointTrajectory final : public JointTrajectory {
+ public:
+  SetpointTrajectory(double t_s, const Vector7d& q, const Vector7d& qd, const Vector7d& qdd)
+      : t_(t_s), q_(q), qd_(qd), qdd_(qdd) {}
+  void evaluate(double, Vector7d& q, Vector7d& qd, Vector7d& qdd) const override {
+    q = q_;
+    qd = qd_;
+    qdd = qdd_;
+  }
+  double startTime_s() const override { return t_; }
+  double endTime_s() const override { return t_; }
+
+ private:
+  double t_;
+  Vector7d q_, qd_, qdd_;
+};
+
+bool readVector(const google::protobuf::RepeatedField<double>& f, Vector7d& out) {
+  if (f.size() == 0) {
+    out.setZero();
+    return true;
+  }
+  if (f.size() != kDof) return false;
+  for (int i = 0; i < kDof; ++i) out[i] = f.Get(i);
+  return out.allFinite();
+}
+
+}  // namespace
+
+SimArmConfig SimArmConfig::defaults() {
+  SimArmConfig c;
+  c.params = wam7wParams();
+  return c;
+}
+
+SimulatedArm::SimulatedArm(std::string name, SimArmConfig config)
+    : ContinuousModel(std::move(name)),
+      config_((validateArmParams(config.params), std::move(config))),
+      plant_(std::make_unique<WamPlant>(config_.params, config_.plant)),
+      controller_(config_.params),
+      guard_(std::make_unique<TableGuard>(config_.params, config_.table)),
+      grid_(static_cast<std::uint64_t>(config_.params.control_rate_hz()), 1, 0) {
+  const auto& p = config_.params;
+  for (int i = 0; i < kDof; ++i) {
+    q_rest_[i] = p.rest_q_rad(i);
+    q_min_[i] = p.joint(i).q_min_rad();
+    q_max_[i] = p.joint(i).q_max_rad();
+    qd_max_[i] = p.joint(i).velocity_max_radps();
+    qdd_max_[i] = p.joint(i).acceleration_max_radps2();
+  }
+  if (!(config_.guard_preview_s >= 0.0)) {
+    throw std::invalid_argument("SimArmConfig.guard_preview_s must be >= 0");
+  }
+  resetTrial(config_.initial_q_rad.allFinite() ? config_.initial_q_rad : q_rest_);
+}
+
+SimulatedArm::~SimulatedArm() = default;
+
+bool SimulatedArm::withinLimits(const Vector7d& q, double margin) const {
+  return ((q.array() >= q_min_.array() + margin) && (q.array() <= q_max_.array() - margin)).all();
+}
+
+// ---------------------------------------------------------------- engine model
+void SimulatedArm::declare(Wiring& wiring) {
+  if (config_.command_topic.empty()) return;
+  wiring.subscribe<proto::ArmCommand>(
+      config_.command_topic, 0,
+      std::function<void(EngineContext&, const proto::ArmCommand&)>(
+          [this](EngineContext& ctx, const proto::ArmCommand& c) {
+            Vector7d q, qd, qdd, tau;
+            switch (c.mode()) {
+              case proto::ArmCommand::HOLD:
+                commandHold();
+                return;
+              case proto::ArmCommand::TRACK:
+                if (c.q_rad_size() == kDof && readVector(c.q_rad(), q) &&
+                    readVector(c.qd_radps(), qd) && readVector(c.qdd_radps2(), qdd)) {
+                  commandTrajectory(
+                      std::make_shared<SetpointTrajectory>(ctx.nowSeconds(), q, qd, qdd));
+                  return;
+                }
+                break;
+              case proto::ArmCommand::TORQUE:
+                if (c.torque_nm_size() == kDof && readVector(c.torque_nm(), tau)) {
+                  commandTorque(tau);
+                  return;
+                }
+                break;
+              case proto::ArmCommand::RETURN_TO_REST:
+                pending_ = true;
+                pending_mode_ = ArmMode::kReturnToRest;
+                return;
+              default:
+                break;
+            }
+            stops_.push_back({ctx.nowSeconds(), StopReason::kBadCommand,
+                              "arm command refused: mode " + std::to_string(c.mode()) +
+                                  " needs 7 finite values per vector"});
+          }));
+}
+
+void SimulatedArm::onTrialStart(EngineContext& ctx) {
+  resetTrial(config_.initial_q_rad.allFinite() ? config_.initial_q_rad : q_rest_);
+  ctx.schedulePeriodic(grid_.rateNum(), grid_.rateDen(), 0, Phase::kActuate,
+                       [this](EngineContext& c) {
+                         const TimeNs now = c.now();
+                         if (t_ns_ < now) advanceTo(now);  // not expected: the engine advances first
+                         if (t_ns_ != now) {
+                           throw std::logic_error("SimulatedArm: control tick at " +
+                                                  std::to_string(now) + " ns but the arm is at " +
+                                                  std::to_string(t_ns_) + " ns");
+                         }
+                         controlTick();
+                       });
+}
+
+void SimulatedArm::onTrialEnd(EngineContext& ctx, proto::TrialRecord&) {
+  ctx.reportMetric("arm.stops", static_cast<double>(stops_.size()));
+  ctx.reportMetric("arm.first_stop_reason",
+                   stops_.empty() ? 0.0 : static_cast<double>(stops_.front().reason));
+  ctx.reportMetric("arm.min_table_distance_m", min_table_distance_m_);
+  ctx.reportMetric("arm.saturated_ticks", static_cast<double>(loop_.saturated_ticks));
+  ctx.reportMetric("arm.missed_ticks", static_cast<double>(loop_.missed_ticks));
+  ctx.reportMetric("arm.skipped_periods", static_cast<double>(plant_->stats().skipped));
+}
+
+Advance SimulatedArm::advanceTo(TimeNs frontier_ns) {
+  while (t_ns_ < frontier_ns) advancePeriod();
+  return {};
+}
+
+void SimulatedArm::hashState(Sha256& h) const {
+  h.updateI64(t_ns_);
+  for (int i = 0; i < kDof; ++i) {
+    h.updateDouble(plant_->q()[i]);
+    h.updateDouble(plant_->qd()[i]);
+    h.updateDouble(plant_->torque()[i]);
+  }
+  h.updateU64(static_cast<std::uint64_t>(mode_));
+}
+
+// ---------------------------------------------------------------- commands
+bool SimulatedArm::commandTrajectory(std::shared_ptr<const JointTrajectory> trajectory,
+                                     double t_hit_s) {
+  if (!trajectory) throw std::invalid_argument("SimulatedArm::commandTrajectory: null trajectory");
+  Vector7d q, qd, qdd;
+  const double t_hit = std::isnan(t_hit_s) ? trajectory->endTime_s() : t_hit_s;
+  trajectory->evaluate(t_hit, q, qd, qdd);
+  if (!q.allFinite() || !withinLimits(q)) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "planned hitting configuration at t = " << t_hit << " s rejected:";
+    for (int i = 0; i < kDof; ++i) {
+      if (!(q[i] >= q_min_[i] && q[i] <= q_max_[i])) {
+        os << " joint " << i + 1 << " (" << config_.params.joint(i).name() << ") q = " << q[i]
+           << " rad outside [" << q_min_[i] << ", " << q_max_[i] << "]";
+      }
+    }
+    stops_.push_back({nsToSeconds(t_ns_), StopReason::kPlannedJointLimit, os.str()});
+    return false;
+  }
+  pending_ = true;
+  pending_mode_ = ArmMode::kTrack;
+  pending_trajectory_ = std::move(trajectory);
+  return true;
+}
+
+void SimulatedArm::commandHold() {
+  pending_ = true;
+  pending_mode_ = ArmMode::kHold;
+}
+
+void SimulatedArm::commandTorque(const Eigen::Ref<const Vector7d>& torque) {
+  if (!torque.allFinite()) {
+    stops_.push_back({nsToSeconds(t_ns_), StopReason::kBadCommand,
+                      "torque command refused: not finite; holding"});
+    commandHold();
+    return;
+  }
+  pending_ = true;
+  pending_mode_ = ArmMode::kTorque;
+  pending_torque_ = torque;
+}
+
+ArmState SimulatedArm::state() const {
+  ArmState s;
+  s.t_s = nsToSeconds(t_ns_);
+  s.q_rad = plant_->q();
+  s.qd_radps = plant_->qd();
+  s.torque_Nm = plant_->torque();
+  s.mode = mode_;
+  s.faults = faults_;
+  return s;
+}
+
+// ---------------------------------------------------------------- the loop
+void SimulatedArm::resetTrial(const Eigen::Ref<const Vector7d>& q0) {
+  if (!q0.allFinite() || !withinLimits(q0)) {
+    throw std::invalid_argument("SimulatedArm: initial configuration outside the joint limits");
+  }
+  plant_->reset(q0, Vector7d::Zero());
+  t_ns_ = 0;
+  k_ = 0;
+  latched_ = false;
+  at_rest_ = false;
+  mode_ = ArmMode::kHold;
+  faults_ = kFaultNone;
+  hold_q_ = q0;
+  q_d_ = q0;
+  qd_d_.setZero();
+  qdd_d_.setZero();
+  torque_cmd_.setZero();
+  trajectory_.reset();
+  pending_ = false;
+  pending_trajectory_.reset();
+  t0_ns_ = t1_ns_ = 0;
+  q0_ = q1_ = q0;
+  qd0_.setZero();
+  qd1_.setZero();
+  stops_.clear();
+  loop_ = ArmLoopStats{};
+  min_table_distance_m_ = std::numeric_limits<double>::infinity();
+}
+
+bool SimulatedArm::nextStateViolates(const Vector7d& q, const Vector7d& qd,
+                                     std::string& text) const {
+  for (int i = 0; i < kDof; ++i) {
+    const bool pos = !(q[i] >= q_min_[i] && q[i] <= q_max_[i]);
+    const bool vel = !(std::abs(qd[i]) <= qd_max_[i]);
+    if (!pos && !vel) continue;
+    std::ostringstream os;
+    os.precision(6);
+    os << "next desired state of joint " << i + 1 << " (" << config_.params.joint(i).name()
+       << ") violates its limit: ";
+    if (pos) {
+      os << "q = " << q[i] << " rad outside [" << q_min_[i] << ", " << q_max_[i] << "]";
+    } else {
+      os << "|qd| = " << std::abs(qd[i]) << " rad/s above " << qd_max_[i];
+    }
+    text = os.str();
+    return true;
+  }
+  return false;
+}
+
+void SimulatedArm::stop(StopReason reason, const std::string& text) {
+  stops_.push_back({nsToSeconds(t_ns_), reason, text});
+  faults_ |= kFaultStopped;
+}
+
+void SimulatedArm::startReturnToRest(const std::string& text) {
+  stop(StopReason::kTableProximity, text);
+  mode_ = ArmMode::kReturnToRest;
+  trajectory_ = std::make_shared<StopAndReturnTrajectory>(
+      nsToSeconds(t_ns_), plant_->q(), plant_->qd(), qdd_max_, q_rest_,
+      config_.params.return_to_rest_s());
+}
+
+double SimulatedArm::tableDistance(const Vector7d* q, std::string* which) {
+  std::array<Eigen::Isometry3d, 8> X_W;
+  plant_->linkFrames(q ? *q : plant_->q(), X_W);
+  // Exact distances are needed only near the stop distance; 0.1 m of slack above it.
+  const TableDistance d =
+      guard_->minDistance(X_W, config_.params.table_stop_distance_m() + 0.1);
+  if (d.exact) ++loop_.guard_exact_checks;
+  if (which && d.geometry >= 0) *which = guard_->geometryName(d.geometry);
+  return d.distance_m;
+}
+
+void SimulatedArm::controlTick() {
+  ++loop_.ticks;
+  const double t = nsToSeconds(t_ns_);
+  const double period = plant_->period_s();
+  const Vector7d q = plant_->q();
+  const Vector7d qd = plant_->qd();
+  faults_ &= kFaultStopped;
+
+  // 1. A pending command takes effect now (none during a safety return to rest).
+  if (pending_ && mode_ != ArmMode::kReturnToRest) {
+    switch (pending_mode_) {
+      case ArmMode::kHold:
+        mode_ = ArmMode::kHold;
+        hold_q_ = q;
+        break;
+      case ArmMode::kTrack:
+        mode_ = ArmMode::kTrack;
+        trajectory_ = pending_trajectory_;
+        break;
+      case ArmMode::kTorque:
+        mode_ = ArmMode::kTorque;
+        torque_cmd_ = pending_torque_;
+        break;
+      case ArmMode::kReturnToRest:
+        mode_ = ArmMode::kReturnToRest;
+        trajectory_ = std::make_shared<StopAndReturnTrajectory>(
+            t, q, qd, qdd_max_, q_rest_, config_.params.return_to_rest_s());
+        break;
+      case ArmMode::kStopped:
+        break;
+    }
+    faults_ &= ~kFaultStopped;
+  }
+  pending_ = false;
+  pending_trajectory_.reset();
+
+  // 2. The desired state, and the paper's test of the next desired state.
+  switch (mode_) {
+    case ArmMode::kTrack: {
+      trajectory_->evaluate(t, q_d_, qd_d_, qdd_d_);
+      Vector7d qn, qdn, qddn;
+      trajectory_->evaluate(t + period, qn, qdn, qddn);
+      std::string text;
+      if (nextStateViolates(qn, qdn, text)) {
+        stop(StopReason::kNextJointLimit, text);
+        mode_ = ArmMode::kStopped;
+        trajectory_.reset();
+        hold_q_ = q;
+        q_d_ = q;
+        qd_d_.setZero();
+        qdd_d_.setZero();
+      }
+      break;
+    }
+    case ArmMode::kReturnToRest:
+      trajectory_->evaluate(t, q_d_, qd_d_, qdd_d_);
+      if (t >= trajectory_->endTime_s()) {
+        mode_ = ArmMode::kHold;
+        hold_q_ = q_d_;
+        trajectory_.reset();
+      }
+      break;
+    case ArmMode::kHold:
+    case ArmMode::kStopped:
+      q_d_ = hold_q_;
+      qd_d_.setZero();
+      qdd_d_.setZero();
+      break;
+    case ArmMode::kTorque:
+      break;
+  }
+
+  // 3. Table proximity, at the measured configuration and the desired one ahead. Skipped
+  // when the arm provably did not move since the last check.
+  const bool resting = at_rest_ && (qd.array() == 0.0).all();
+  if (config_.table_guard && mode_ != ArmMode::kReturnToRest && !resting) {
+    std::string which;
+    double d = tableDistance(nullptr, &which);
+    min_table_distance_m_ = std::min(min_table_distance_m_, d);
+    std::string where = "measured";
+    if (mode_ == ArmMode::kTrack && config_.guard_preview_s > 0.0) {
+      Vector7d qp, qdp, qddp;
+      trajectory_->evaluate(t + config_.guard_preview_s, qp, qdp, qddp);
+      std::string which_p;
+      const double dp = tableDistance(&qp, &which_p);
+      if (dp < d) {
+        d = dp;
+        which = which_p;
+        where = "desired in " + std::to_string(config_.guard_preview_s) + " s";
+      }
+    }
+    if (d < config_.params.table_stop_distance_m()) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "table proximity: " << which << " " << d << " m from the table (" << where
+         << " configuration), below " << config_.params.table_stop_distance_m()
+         << " m; stopping and returning to rest";
+      startReturnToRest(os.str());
+      trajectory_->evaluate(t, q_d_, qd_d_, qdd_d_);
+    }
+  }
+
+  // 4. The torque, held until the next tick.
+  Vector7d tau;
+  bool saturated;
+  if (mode_ == ArmMode::kTorque) {
+    tau = torque_cmd_;
+    saturated = controller_.saturate(tau);
+  } else {
+    saturated = controller_.compute(*plant_, q, qd, q_d_, qd_d_, qdd_d_, tau);
+  }
+  plant_->setTorque(tau);
+  if (saturated) {
+    faults_ |= kFaultTorqueSaturated;
+    ++loop_.saturated_ticks;
+  }
+
+  // 5. Provably at rest: zero velocity exactly at the hold position, unsaturated, so the
+  // PD terms vanish and the torque is exactly the gravity torque at q.
+  at_rest_ = config_.skip_at_rest && (mode_ == ArmMode::kHold || mode_ == ArmMode::kStopped) &&
+             !saturated && (qd.array() == 0.0).all() && (q.array() == q_d_.array()).all();
+  latched_ = true;
+}
+
+void SimulatedArm::advancePeriod() {
+  if (!latched_) {
+    faults_ |= kFaultMissedTick;
+    ++loop_.missed_ticks;
+  }
+  t0_ns_ = t_ns_;
+  q0_ = plant_->q();
+  qd0_ = plant_->qd();
+  if (at_rest_) {
+    plant_->skipPeriod();
+  } else {
+    plant_->stepPeriod();
+  }
+  ++k_;
+  t_ns_ = grid_.time(k_);
+  t1_ns_ = t_ns_;
+  q1_ = plant_->q();
+  qd1_ = plant_->qd();
+  latched_ = false;
+}
+
+RacketState SimulatedArm::racketAt(double t_s) const {
+  const double t0 = nsToSeconds(t0_ns_), t1 = nsToSeconds(t1_ns_);
+  if (t_s < t0 - 1e-9 || t_s > t1 + 1e-9) {
+    throw std::out_of_range("SimulatedArm::racketAt: t = " + std::to_string(t_s) +
+                            " s outside the last step [" + std::to_string(t0) + ", " +
+                            std::to_string(t1) + "] s");
+  }
+  if (t1_ns_ == t0_ns_) return plant_->racketState(q1_, qd1_);
+  // Cubic Hermite in joint space between the step's end states (C¹ across steps).
+  const double h = t1 - t0;
+  const double s = std::min(1.0, std::max(0.0, (t_s - t0) / h));
+  const double s2 = s * s, s3 = s2 * s;
+  const Vector7d q = (2 * s3 - 3 * s2 + 1) * q0_ + (s3 - 2 * s2 + s) * h * qd0_ +
+                     (-2 * s3 + 3 * s2) * q1_ + (s3 - s2) * h * qd1_;
+  const Vector7d qd = (6 * s2 - 6 * s) / h * q0_ + (3 * s2 - 4 * s + 1) * qd0_ +
+                      (-6 * s2 + 6 * s) / h * q1_ + (3 * s2 - 2 * s) * qd1_;
+  return plant_->racketState(q, qd);
+}
+
+}  // namespace ttsim::arm

@@ -1,0 +1,133 @@
+#include "models/arm/table_guard.h"
+
+#include <fcl/fcl.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ttsim::arm {
+namespace {
+
+Eigen::Vector3d vec(const proto::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+struct TableGuard::Impl {
+  struct Geometry {
+    std::string name;
+    int link = 0;                      // 1..7: the frame it is fixed in
+    std::shared_ptr<fcl::CollisionGeometryd> shape;
+    Eigen::Isometry3d X_LG;            // geometry frame in the link frame
+    Eigen::Vector3d center_L;          // bounding-sphere centre (link frame)
+    double bound_radius = 0.0;
+  };
+  std::vector<Geometry> geoms;
+  std::shared_ptr<fcl::Boxd> box;
+  Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d box_lo, box_hi;
+
+  // Point-to-box distance (0 inside).
+  double pointBox(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = (box_lo - p).cwiseMax(p - box_hi).cwiseMax(0.0);
+    return d.norm();
+  }
+
+  double exact(const Geometry& g, const Eigen::Isometry3d& X_WL) const {
+    fcl::DistanceRequestd req;
+    req.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::DistanceResultd res;
+    const fcl::Transform3d X_WG = X_WL * g.X_LG;
+    fcl::distance(g.shape.get(), X_WG, box.get(), X_WT, req, res);
+    return res.min_distance < 0.0 ? 0.0 : res.min_distance;
+  }
+};
+
+TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
+    : impl_(std::make_unique<Impl>()), table_(t) {
+  if (!(t.length_m > 0 && t.width_m > 0 && t.thickness_m > 0)) {
+    throw std::invalid_argument("TableGuard: table sizes must be > 0");
+  }
+  Impl& m = *impl_;
+  m.box = std::make_shared<fcl::Boxd>(t.width_m, t.length_m, t.thickness_m);
+  m.X_WT.translation() = t.center_W_m();
+  m.box_lo = t.center_W_m() - 0.5 * t.size_m();
+  m.box_hi = t.center_W_m() + 0.5 * t.size_m();
+
+  for (int i = 0; i < p.joint_size(); ++i) {
+    const auto& j = p.joint(i);
+    for (int c = 0; c < j.collision_size(); ++c) {
+      const auto& cap = j.collision(c);
+      const Eigen::Vector3d a = vec(cap.a_m()), b = vec(cap.b_m());
+      const double len = (b - a).norm();
+      Impl::Geometry g;
+      g.name = j.name() + "#" + std::to_string(c);
+      g.link = i + 1;
+      g.X_LG = Eigen::Isometry3d::Identity();
+      g.X_LG.translation() = 0.5 * (a + b);
+      if (len < 1e-9) {
+        g.shape = std::make_shared<fcl::Sphered>(cap.radius_m());
+      } else {
+        // FCL capsules run along their local z, centred: rotate z onto (b − a).
+        g.X_LG.linear() =
+            Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a) / len)
+                .toRotationMatrix();
+        g.shape = std::make_shared<fcl::Capsuled>(cap.radius_m(), len);
+      }
+      g.center_L = 0.5 * (a + b);
+      g.bound_radius = 0.5 * len + cap.radius_m();
+      m.geoms.push_back(std::move(g));
+    }
+  }
+  // The racket blade: a cylinder about the normal (z of the racket frame) at its centre.
+  {
+    const auto& r = p.racket();
+    const Eigen::Vector3d n = vec(r.normal_in_flange());
+    Eigen::Vector3d x = Eigen::Vector3d::UnitZ() - n.dot(Eigen::Vector3d::UnitZ()) * n;
+    x.normalize();
+    Impl::Geometry g;
+    g.name = "racket";
+    g.link = 7;
+    g.X_LG = Eigen::Isometry3d::Identity();
+    g.X_LG.linear().col(0) = x;
+    g.X_LG.linear().col(1) = n.cross(x);
+    g.X_LG.linear().col(2) = n;
+    g.X_LG.translation() = vec(r.center_in_flange_m());
+    g.shape = std::make_shared<fcl::Cylinderd>(r.radius_m(), r.thickness_m());
+    g.center_L = g.X_LG.translation();
+    g.bound_radius = std::hypot(r.radius_m(), 0.5 * r.thickness_m());
+    m.geoms.push_back(std::move(g));
+  }
+}
+
+TableGuard::~TableGuard() = default;
+
+int TableGuard::geometryCount() const { return static_cast<int>(impl_->geoms.size()); }
+const std::string& TableGuard::geometryName(int index) const { return impl_->geoms.at(index).name; }
+
+TableDistance TableGuard::minDistance(const std::array<Eigen::Isometry3d, 8>& X_W,
+                                      double exact_below_m) const {
+  const Impl& m = *impl_;
+  TableDistance best;
+  best.distance_m = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < static_cast<int>(m.geoms.size()); ++k) {
+    const auto& g = m.geoms[k];
+    const Eigen::Isometry3d& X_WL = X_W[g.link];
+    const double bound = m.pointBox(X_WL * g.center_L) - g.bound_radius;
+    if (bound >= best.distance_m) continue;  // cannot beat the best so far
+    if (bound > exact_below_m) {
+      best = TableDistance{bound, k, false};
+      continue;
+    }
+    const double d = m.exact(g, X_WL);
+    if (d < best.distance_m) best = TableDistance{d, k, true};
+  }
+  return best;
+}
+
+std::vector<double> TableGuard::allDistances(const std::array<Eigen::Isometry3d, 8>& X_W) const {
+  std::vector<double> out;
+  for (const auto& g : impl_->geoms) out.push_back(impl_->exact(g, X_W[g.link]));
+  return out;
+}
+
+}  // namespace ttsim::arm

@@ -1,0 +1,75 @@
+// Table safety (paper §3.1): the distance between the arm's links/racket and the table,
+// with FCL. "If the end-effector was too close to the table, the movement would be stopped
+// and the arm moves back to its rest posture" — the caller (SimulatedArm) acts on it.
+//
+// Geometry: each link carries capsules from the data file (link frame), the racket is a
+// cylinder (radius, thickness) about its normal at the racket centre, the table a box.
+// Broad phase: a bounding sphere per geometry gives an analytic lower bound on its distance
+// to the box; FCL (GJK via libccd, ≈1e-7 m accurate, engine.md §2.3) runs only for geometries
+// whose bound is below `exact_below_m`. FCL may allocate internally when it runs.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arm.pb.h"
+
+namespace ttsim::arm {
+
+/// The table in the world frame, from the paper's simulated setup (ITTF sizes).
+/// The top's near edge is `near_edge_distance_m` in front of the base along −y, centred on
+/// x = 0; its top is top_above_floor_m above a floor base_above_floor_m below the base.
+struct TableBox {
+  double length_m = 2.74;              ///< along y (ITTF 2.1.1)
+  double width_m = 1.525;              ///< along x
+  double top_above_floor_m = 0.76;
+  double base_above_floor_m = 1.67;    ///< robot base (world origin) above the floor
+  double near_edge_distance_m = 0.3;   ///< paper §3.1 simulation
+  double thickness_m = 0.05;           ///< slab modelled below the top
+
+  double topZ_W_m() const { return top_above_floor_m - base_above_floor_m; }
+  Eigen::Vector3d center_W_m() const {
+    return {0.0, -(near_edge_distance_m + 0.5 * length_m), topZ_W_m() - 0.5 * thickness_m};
+  }
+  Eigen::Vector3d size_m() const { return {width_m, length_m, thickness_m}; }
+};
+
+/// Closest geometry to the table.
+struct TableDistance {
+  double distance_m = 0.0;  ///< ≤ 0 means contact; exact (FCL) when `exact`
+  int geometry = -1;        ///< index into TableGuard::geometryName
+  bool exact = false;       ///< false: an analytic lower bound above exact_below_m
+};
+
+class TableGuard {
+ public:
+  /// @throws std::invalid_argument if the table sizes are not positive.
+  TableGuard(const proto::ArmParams& params, const TableBox& table);
+  ~TableGuard();
+  TableGuard(const TableGuard&) = delete;
+  TableGuard& operator=(const TableGuard&) = delete;
+
+  /// Minimum distance over all geometries, given the link frames in W
+  /// (X_W[i] = link i's frame, i = 1..7; X_W[0] unused). Distances above exact_below_m may
+  /// be reported as lower bounds.
+  TableDistance minDistance(const std::array<Eigen::Isometry3d, 8>& X_W, double exact_below_m) const;
+
+  /// Exact FCL distance of every geometry (tests and diagnostics).
+  std::vector<double> allDistances(const std::array<Eigen::Isometry3d, 8>& X_W) const;
+
+  int geometryCount() const;
+  const std::string& geometryName(int index) const;
+  const TableBox& table() const { return table_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  TableBox table_;
+};
+
+}  // namespace ttsim::arm

@@ -1,0 +1,371 @@
+#include "models/arm/wam_plant.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "models/arm/arm_params.h"
+#include "models/arm/simbody_include.h"
+
+namespace ttsim::arm {
+
+using SimTK::Inertia;
+using SimTK::MassProperties;
+using SimTK::Mat33;
+using SimTK::MobilizedBody;
+using SimTK::Rotation;
+using SimTK::Stage;
+using SimTK::Transform;
+using SimTK::Vec3;
+
+const char* integratorName(IntegratorKind kind) {
+  switch (kind) {
+    case IntegratorKind::kSemiExplicitEuler: return "SemiExplicitEuler";
+    case IntegratorKind::kSemiExplicitEuler2: return "SemiExplicitEuler2";
+    case IntegratorKind::kRungeKutta3: return "RungeKutta3";
+    case IntegratorKind::kRungeKuttaMerson: return "RungeKuttaMerson";
+    case IntegratorKind::kRungeKuttaFeldberg: return "RungeKuttaFeldberg";
+    case IntegratorKind::kVerlet: return "Verlet";
+  }
+  return "?";
+}
+
+namespace {
+
+Vec3 vec3(const proto::Vec3& v) { return Vec3(v.x(), v.y(), v.z()); }
+
+Eigen::Isometry3d toEigen(const Transform& X) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.linear()(r, c) = X.R()[r][c];
+    out.translation()[r] = X.p()[r];
+  }
+  return out;
+}
+
+// Standard-DH child-frame placement Tz(d) Tx(a) Rx(alpha) (the joint rotation excluded).
+Transform dhFixed(const proto::ArmJoint& j) {
+  return Transform(Rotation(j.dh_alpha_rad(), SimTK::XAxis), Vec3(j.dh_a_m(), 0.0, j.dh_d_m()));
+}
+
+// Joint friction inside the integration step: τ = −b u − c tanh(u / ε) on every joint.
+class FrictionForce : public SimTK::Force::Custom::Implementation {
+ public:
+  FrictionForce(std::vector<MobilizedBody::Pin> pins, Vector7d b, Vector7d c, double eps)
+      : pins_(std::move(pins)), b_(b), c_(c), eps_(eps) {}
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&,
+                 SimTK::Vector_<Vec3>&, SimTK::Vector& mobility) const override {
+    for (int i = 0; i < kDof; ++i) {
+      const double u = pins_[i].getRate(s);
+      pins_[i].applyOneMobilityForce(s, SimTK::MobilizerUIndex(0),
+                                     -b_[i] * u - c_[i] * std::tanh(u / eps_), mobility);
+    }
+  }
+  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0.0; }
+  bool dependsOnlyOnPositions() const override { return false; }
+
+ private:
+  std::vector<MobilizedBody::Pin> pins_;
+  Vector7d b_, c_;
+  double eps_;
+};
+
+}  // namespace
+
+struct WamPlant::Impl {
+  Impl(const proto::ArmParams& p, const PlantOptions& o)
+      : opt(o),
+        period(1.0 / p.control_rate_hz()),
+        matter(sys),
+        forces(sys),
+        gravity(forces, matter, -SimTK::ZAxis, p.gravity_mps2()),
+        discrete(forces, matter) {
+    if (o.integrator == IntegratorKind::kSemiExplicitEuler) {
+      const double n = period / o.fixed_step_s;
+      if (!(o.fixed_step_s > 0.0) || std::abs(n - std::round(n)) > 1e-9) {
+        throw std::invalid_argument("WamPlant: fixed_step_s = " + std::to_string(o.fixed_step_s) +
+                                    " must divide the control period " + std::to_string(period));
+      }
+    }
+    if (o.friction && !(o.friction_smoothing_radps > 0.0)) {
+      throw std::invalid_argument("WamPlant: friction_smoothing_radps must be > 0");
+    }
+    // Ground → DH frame 0: the base rotation, then base_to_shoulder_m along the rotated z.
+    const Rotation R_G0(SimTK::Quaternion(p.base_qw(), p.base_qx(), p.base_qy(), p.base_qz()));
+    X_G0 = Transform(R_G0, R_G0 * Vec3(0.0, 0.0, p.base_to_shoulder_m()));
+
+    // Racket frame in the flange (link 7) frame, as in plugins/kinematics.
+    const Vec3 n = vec3(p.racket().normal_in_flange());
+    Vec3 x = Vec3(0, 0, 1) - SimTK::dot(n, Vec3(0, 0, 1)) * n;
+    x = x / x.norm();
+    const Vec3 y = SimTK::cross(n, x);
+    Mat33 R;
+    for (int r = 0; r < 3; ++r) {
+      R[r][0] = x[r];
+      R[r][1] = y[r];
+      R[r][2] = n[r];
+    }
+    p_7R = vec3(p.racket().center_in_flange_m());
+    X_7R = Transform(Rotation(R, true), p_7R);
+
+    SimTK::MobilizedBody* parent = &matter.updGround();
+    pins.reserve(kDof);  // `parent` points into it
+    total_mass = 0.0;
+    for (int i = 0; i < kDof; ++i) {
+      const auto& j = p.joint(i);
+      const auto& c = j.inertia_kgm2();
+      // libbarrett gives the inertia matrix about the COM; Simbody wants it about the origin.
+      const Vec3 com = vec3(j.com_m());
+      Inertia I_o = Inertia(Vec3(c.ixx(), c.iyy(), c.izz()), Vec3(c.ixy(), c.ixz(), c.iyz()))
+                        .shiftFromMassCenter(com, j.mass_kg());
+      double m = j.mass_kg();
+      Vec3 mc = m * com;
+      if (i == kDof - 1) {
+        // The racket: a uniform disc (axis = normal) lumped into link 7.
+        const auto& rk = p.racket();
+        const double mr = rk.mass_kg(), r = rk.radius_m(), h = rk.thickness_m();
+        const double Ia = 0.5 * mr * r * r, Id = 0.25 * mr * r * r + mr * h * h / 12.0;
+        const Mat33 I_R = R * Mat33(Id, 0, 0, 0, Id, 0, 0, 0, Ia) * ~R;
+        I_o += Inertia(I_R).shiftFromMassCenter(p_7R, mr);
+        m += mr;
+        mc += mr * p_7R;
+      }
+      total_mass += m;
+      // X_{i-1,i}(q) = X_PF · Rz(q) · X_BM⁻¹ with X_PF = [X_G0 ·] Rz(offset) and
+      // X_BM⁻¹ = Tz(d) Tx(a) Rx(alpha): libbarrett's standard DH.
+      const Transform X_PF = (i == 0 ? X_G0 : Transform()) *
+                             Transform(Rotation(j.dh_theta_offset_rad(), SimTK::ZAxis));
+      const Transform X_BM = ~dhFixed(j);
+      MobilizedBody::Pin pin(*parent, X_PF,
+                             SimTK::Body::Rigid(MassProperties(m, mc / m, I_o)), X_BM);
+      pins.push_back(pin);
+      parent = &pins.back();
+    }
+    for (int i = 0; i < kDof; ++i) {
+      fric_b[i] = p.joint(i).viscous_friction_nms_per_rad();
+      fric_c[i] = p.joint(i).coulomb_friction_nm();
+    }
+    if (o.friction) {
+      SimTK::Force::Custom(forces, new FrictionForce(pins, fric_b, fric_c, o.friction_smoothing_radps));
+    }
+    sys.realizeTopology();
+    scratch = sys.getDefaultState();
+    tau_vec.resize(kDof);
+    tau_vec = 0.0;
+    udot.resize(kDof);
+    residual.resize(kDof);
+    mob.resize(kDof);
+    A_GB.resize(matter.getNumBodies());
+    makeIntegrator();
+  }
+
+  void makeIntegrator() {
+    switch (opt.integrator) {
+      case IntegratorKind::kSemiExplicitEuler:
+        integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(sys, opt.fixed_step_s);
+        break;
+      case IntegratorKind::kSemiExplicitEuler2:
+        integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(sys);
+        break;
+      case IntegratorKind::kRungeKutta3:
+        integ = std::make_unique<SimTK::RungeKutta3Integrator>(sys);
+        break;
+      case IntegratorKind::kRungeKuttaMerson:
+        integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(sys);
+        break;
+      case IntegratorKind::kRungeKuttaFeldberg:
+        integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(sys);
+        break;
+      case IntegratorKind::kVerlet:
+        integ = std::make_unique<SimTK::VerletIntegrator>(sys);
+        break;
+    }
+    if (opt.integrator != IntegratorKind::kSemiExplicitEuler) {
+      integ->setAccuracy(opt.accuracy);
+      integ->setMaximumStepSize(period);
+    }
+    integ->setAllowInterpolation(false);
+  }
+
+  void setScratch(const Vector7d& q, const Vector7d& u) const {
+    for (int i = 0; i < kDof; ++i) {
+      pins[i].setOneQ(scratch, 0, q[i]);
+      pins[i].setOneU(scratch, 0, u[i]);
+    }
+  }
+
+  void readState() {
+    const SimTK::State& s = integ->getState();
+    for (int i = 0; i < kDof; ++i) {
+      q[i] = pins[i].getAngle(s);
+      qd[i] = pins[i].getRate(s);
+    }
+  }
+
+  PlantOptions opt;
+  double period;
+  SimTK::MultibodySystem sys;
+  SimTK::SimbodyMatterSubsystem matter;
+  SimTK::GeneralForceSubsystem forces;
+  SimTK::Force::Gravity gravity;
+  SimTK::Force::DiscreteForces discrete;
+  std::vector<MobilizedBody::Pin> pins;
+  Transform X_G0, X_7R;
+  Vec3 p_7R;
+  Vector7d fric_b = Vector7d::Zero(), fric_c = Vector7d::Zero();
+  double total_mass = 0.0;
+  std::unique_ptr<SimTK::Integrator> integ;
+  mutable SimTK::State scratch;
+  mutable SimTK::Vector udot, residual, mob;
+  mutable SimTK::Vector_<SimTK::SpatialVec> A_GB;
+  SimTK::Vector tau_vec;
+  Vector7d q = Vector7d::Zero(), qd = Vector7d::Zero(), tau = Vector7d::Zero();
+  PlantStats stats;
+  std::int64_t n = 0;         // control periods since reset (the plant's own clock)
+  bool time_dirty = false;    // periods were skipped: the integrator's time must be reset
+  bool torque_dirty = true;   // the held torque changed since the last step
+};
+
+WamPlant::WamPlant(const proto::ArmParams& params, const PlantOptions& options)
+    : impl_(std::make_unique<Impl>(params, options)) {
+  reset(Vector7d::Zero(), Vector7d::Zero());
+}
+
+WamPlant::~WamPlant() = default;
+
+const PlantOptions& WamPlant::options() const { return impl_->opt; }
+double WamPlant::period_s() const { return impl_->period; }
+
+void WamPlant::reset(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd) {
+  if (!q.allFinite() || !qd.allFinite()) {
+    throw std::invalid_argument("WamPlant::reset: q and qd must be finite");
+  }
+  Impl& m = *impl_;
+  SimTK::State s = m.sys.getDefaultState();
+  for (int i = 0; i < kDof; ++i) {
+    m.pins[i].setAngle(s, q[i]);
+    m.pins[i].setRate(s, qd[i]);
+  }
+  m.tau.setZero();
+  m.tau_vec = 0.0;
+  m.discrete.setAllMobilityForces(s, m.tau_vec);
+  s.setTime(0.0);
+  m.integ->initialize(s);
+  m.n = 0;
+  m.time_dirty = false;
+  m.torque_dirty = false;
+  m.stats = PlantStats{};
+  m.readState();
+}
+
+void WamPlant::setTorque(const Eigen::Ref<const Vector7d>& torque) {
+  Impl& m = *impl_;
+  if (torque == m.tau) return;
+  m.tau = torque;
+  for (int i = 0; i < kDof; ++i) m.tau_vec[i] = torque[i];
+  m.torque_dirty = true;
+}
+
+void WamPlant::stepPeriod() {
+  Impl& m = *impl_;
+  const double t_target = static_cast<double>(m.n + 1) * m.period;
+  if (m.torque_dirty || m.time_dirty) {
+    SimTK::State& as = m.integ->updAdvancedState();
+    m.discrete.setAllMobilityForces(as, m.tau_vec);
+    Stage lowest = Stage::Dynamics;
+    if (m.time_dirty) {
+      as.setTime(static_cast<double>(m.n) * m.period);
+      lowest = Stage::Time;
+    }
+    m.integ->reinitialize(lowest, /*shouldTerminate=*/false);
+    m.torque_dirty = false;
+    m.time_dirty = false;
+  }
+  // The first stepTo after reinitialize may return StartOfContinuousInterval without
+  // moving time; loop until the period's end is reached exactly.
+  while (m.integ->getTime() < t_target) m.integ->stepTo(t_target, t_target);
+  ++m.n;
+  ++m.stats.periods;
+  m.stats.steps = m.integ->getNumStepsTaken();
+  m.stats.realizations = m.integ->getNumRealizations();
+  m.readState();
+}
+
+void WamPlant::skipPeriod() {
+  Impl& m = *impl_;
+  ++m.n;
+  ++m.stats.periods;
+  ++m.stats.skipped;
+  m.time_dirty = true;
+}
+
+const Vector7d& WamPlant::q() const { return impl_->q; }
+const Vector7d& WamPlant::qd() const { return impl_->qd; }
+const Vector7d& WamPlant::torque() const { return impl_->tau; }
+const PlantStats& WamPlant::stats() const { return impl_->stats; }
+double WamPlant::totalMass_kg() const { return impl_->total_mass; }
+
+void WamPlant::inverseDynamics(const Eigen::Ref<const Vector7d>& q,
+                               const Eigen::Ref<const Vector7d>& qd,
+                               const Eigen::Ref<const Vector7d>& qdd, Vector7d& tau) const {
+  const Impl& m = *impl_;
+  m.setScratch(q, qd);
+  m.sys.realize(m.scratch, Stage::Velocity);
+  for (int i = 0; i < kDof; ++i) m.udot[i] = qdd[i];
+  // residual = M q̈ + C q̇ − (gravity as applied body forces) = the torque needed.
+  m.matter.calcResidualForceIgnoringConstraints(m.scratch, SimTK::Vector(),
+                                                m.gravity.getBodyForces(m.scratch), m.udot,
+                                                m.residual);
+  for (int i = 0; i < kDof; ++i) tau[i] = m.residual[i];
+}
+
+void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,
+                               const Eigen::Ref<const Vector7d>& qd,
+                               const Eigen::Ref<const Vector7d>& torque, Vector7d& qdd) const {
+  const Impl& m = *impl_;
+  m.setScratch(q, qd);
+  m.sys.realize(m.scratch, Stage::Velocity);
+  for (int i = 0; i < kDof; ++i) {
+    // The same friction law as FrictionForce applies inside the integration.
+    m.mob[i] = torque[i] + (m.opt.friction ? -m.fric_b[i] * qd[i] -
+                                                 m.fric_c[i] * std::tanh(qd[i] / m.opt.friction_smoothing_radps)
+                                           : 0.0);
+  }
+  m.matter.calcAcceleration(m.scratch, m.mob, m.gravity.getBodyForces(m.scratch), m.udot, m.A_GB);
+  for (int i = 0; i < kDof; ++i) qdd[i] = m.udot[i];
+}
+
+Eigen::Isometry3d WamPlant::racketPose(const Eigen::Ref<const Vector7d>& q) const {
+  const Impl& m = *impl_;
+  m.setScratch(q, Vector7d::Zero());
+  m.sys.realize(m.scratch, Stage::Position);
+  return toEigen(m.pins[kDof - 1].getBodyTransform(m.scratch) * m.X_7R);
+}
+
+RacketState WamPlant::racketState(const Eigen::Ref<const Vector7d>& q,
+                                  const Eigen::Ref<const Vector7d>& qd) const {
+  const Impl& m = *impl_;
+  m.setScratch(q, qd);
+  m.sys.realize(m.scratch, Stage::Velocity);
+  const MobilizedBody& b = m.pins[kDof - 1];
+  const Transform X_GR = b.getBodyTransform(m.scratch) * m.X_7R;
+  const Vec3 v = b.findStationVelocityInGround(m.scratch, m.p_7R);
+  RacketState r;
+  for (int k = 0; k < 3; ++k) {
+    r.p_W_m[k] = X_GR.p()[k];
+    r.n_W[k] = X_GR.R()[k][2];
+    r.v_W_mps[k] = v[k];
+  }
+  return r;
+}
+
+void WamPlant::linkFrames(const Eigen::Ref<const Vector7d>& q,
+                          std::array<Eigen::Isometry3d, 8>& X_W) const {
+  const Impl& m = *impl_;
+  m.setScratch(q, Vector7d::Zero());
+  m.sys.realize(m.scratch, Stage::Position);
+  X_W[0] = toEigen(m.X_G0);
+  for (int i = 0; i < kDof; ++i) X_W[i + 1] = toEigen(m.pins[i].getBodyTransform(m.scratch));
+}
+
+}  // namespace ttsim::arm

@@ -1,0 +1,107 @@
+// The Barrett WAM + racket as a Simbody multibody system: the truth the world runs on.
+//
+// Seven Pin mobilizers in a chain whose body frames are libbarrett's DH link frames, so the
+// COMs and central inertias of wam7w.pbtxt apply as given (Simbody wants the inertia about
+// the body origin: it is shifted here, engine.md §2.2). The racket (a uniform disc) is
+// merged into link 7's mass properties. The base hangs from the ceiling: ground → frame 0
+// is the base rotation (quaternion) then base_to_shoulder_m along the rotated z.
+//
+// Torques are held between control ticks (zero-order hold, as the WAM's CAN bus applies
+// them) through Force::DiscreteForces, and the state is advanced one control period at a
+// time by a Simbody integrator chosen in PlantOptions (measured in bench/arm).
+// Optional joint friction: τ_f = −b q̇ − c tanh(q̇ / ε) (Force::Custom, inside the step).
+//
+// Only models/arm/*.cc include Simbody.h; this header does not.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "arm.pb.h"
+#include "models/arm/arm_interface.h"
+
+namespace ttsim::arm {
+
+/// Simbody integrators to advance one 2 ms control period.
+enum class IntegratorKind : std::uint8_t {
+  kSemiExplicitEuler = 0,   ///< fixed step (PlantOptions::fixed_step_s), no error control
+  kSemiExplicitEuler2 = 1,  ///< error-controlled, accuracy
+  kRungeKutta3 = 2,
+  kRungeKuttaMerson = 3,
+  kRungeKuttaFeldberg = 4,
+  kVerlet = 5,
+};
+const char* integratorName(IntegratorKind kind);
+
+struct PlantOptions {
+  IntegratorKind integrator = IntegratorKind::kSemiExplicitEuler;
+  double accuracy = 1e-3;        ///< for the error-controlled integrators
+  double fixed_step_s = 0.002;   ///< SemiExplicitEuler's step; must divide the period
+  bool friction = false;         ///< joint friction from the parameters
+  double friction_smoothing_radps = 0.01;  ///< ε of the Coulomb tanh
+};
+
+/// Integration statistics (for benchmarks and the cycle report).
+struct PlantStats {
+  std::int64_t periods = 0;        ///< control periods integrated
+  std::int64_t skipped = 0;        ///< periods skipped at rest
+  std::int64_t steps = 0;          ///< integrator steps
+  std::int64_t realizations = 0;   ///< forward-dynamics evaluations
+};
+
+class WamPlant {
+ public:
+  /// @throws std::invalid_argument on a bad option (fixed step not dividing the period).
+  /// `params` must be validated (arm_params.h).
+  WamPlant(const proto::ArmParams& params, const PlantOptions& options = {});
+  ~WamPlant();
+  WamPlant(const WamPlant&) = delete;
+  WamPlant& operator=(const WamPlant&) = delete;
+
+  const PlantOptions& options() const;
+  double period_s() const;   ///< control period, 1 / control_rate_hz
+
+  // --- The integrated state ---
+  /// Set the state (time restarts at 0 on the plant's own clock) and reset the torque to 0.
+  /// @throws std::invalid_argument if q or qd is not finite.
+  void reset(const Eigen::Ref<const Vector7d>& q_rad, const Eigen::Ref<const Vector7d>& qd_radps);
+  /// Torque held from now on [N·m] (zero-order hold).
+  void setTorque(const Eigen::Ref<const Vector7d>& torque_Nm);
+  /// Integrate one control period under the held torque. No allocation after the first call.
+  void stepPeriod();
+  /// Let one control period pass without integrating (the caller has proven the arm is at
+  /// rest: q̇ = 0 and the held torque balances gravity). The state is unchanged.
+  void skipPeriod();
+  const Vector7d& q() const;
+  const Vector7d& qd() const;
+  const Vector7d& torque() const;
+  const PlantStats& stats() const;
+
+  // --- Model queries on a scratch state (do not touch the integrated state) ---
+  /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q): the torque that produces q̈ (no friction).
+  void inverseDynamics(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd,
+                       const Eigen::Ref<const Vector7d>& qdd, Vector7d& torque_Nm) const;
+  /// q̈ = M⁻¹ (τ + τ_friction − C q̇ − g).
+  void forwardDynamics(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd,
+                       const Eigen::Ref<const Vector7d>& torque_Nm, Vector7d& qdd) const;
+  /// Racket frame in W (origin at the racket centre, z = normal), from Simbody.
+  Eigen::Isometry3d racketPose(const Eigen::Ref<const Vector7d>& q) const;
+  /// Racket centre, normal and velocity from Simbody.
+  RacketState racketState(const Eigen::Ref<const Vector7d>& q,
+                          const Eigen::Ref<const Vector7d>& qd) const;
+  /// Body frames in W: X_W[0] = DH frame 0 (shoulder, fixed), X_W[i] = link i's frame.
+  void linkFrames(const Eigen::Ref<const Vector7d>& q, std::array<Eigen::Isometry3d, 8>& X_W) const;
+  /// Total moving mass including the racket [kg].
+  double totalMass_kg() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ttsim::arm

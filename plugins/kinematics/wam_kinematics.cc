@@ -1,0 +1,225 @@
+#include "plugins/kinematics/wam_kinematics.h"
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace ttsim::kinematics {
+namespace {
+
+// X_{i-1,i} = Rz(theta) Tz(d) Tx(a) Rx(alpha), written out.
+Eigen::Isometry3d dhTransform(const DhLink& l, double q) {
+  const double th = q + l.theta_offset_rad;
+  const double ct = std::cos(th), st = std::sin(th);
+  const double ca = std::cos(l.alpha_rad), sa = std::sin(l.alpha_rad);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() << ct, -st * ca, st * sa,  //
+      st, ct * ca, -ct * sa,            //
+      0.0, sa, ca;
+  X.translation() << l.a_m * ct, l.a_m * st, l.d_m;
+  return X;
+}
+
+void requireFinite(double v, const char* what) {
+  if (!std::isfinite(v)) {
+    throw std::invalid_argument(std::string("WamKinematics: ") + what + " is not finite");
+  }
+}
+
+}  // namespace
+
+WamKinematics::WamKinematics(const WamKinematicParams& params) : params_(params) {
+  for (int i = 0; i < kDof; ++i) {
+    requireFinite(params.dh[i].a_m, "dh.a_m");
+    requireFinite(params.dh[i].alpha_rad, "dh.alpha_rad");
+    requireFinite(params.dh[i].d_m, "dh.d_m");
+    requireFinite(params.dh[i].theta_offset_rad, "dh.theta_offset_rad");
+    requireFinite(params.q_min_rad[i], "q_min_rad");
+    requireFinite(params.q_max_rad[i], "q_max_rad");
+    if (!(params.q_min_rad[i] < params.q_max_rad[i])) {
+      throw std::invalid_argument("WamKinematics: joint " + std::to_string(i + 1) +
+                                  ": expected q_min_rad < q_max_rad, got " +
+                                  std::to_string(params.q_min_rad[i]) + " >= " +
+                                  std::to_string(params.q_max_rad[i]));
+    }
+  }
+  if (!params.X_W0.matrix().allFinite() || !params.p_7R_m.allFinite() ||
+      !params.n_7R.allFinite()) {
+    throw std::invalid_argument("WamKinematics: base pose or racket offset is not finite");
+  }
+  const double nn = params.n_7R.norm();
+  if (std::abs(nn - 1.0) > 1e-12) {
+    throw std::invalid_argument("WamKinematics: n_7R must be a unit vector, got norm " +
+                                std::to_string(nn));
+  }
+  // x_R: the flange z axis made orthogonal to the normal (the handle direction).
+  const Eigen::Vector3d z7 = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d x = z7 - params.n_7R.dot(z7) * params.n_7R;
+  if (x.norm() < 1e-9) {
+    throw std::invalid_argument("WamKinematics: n_7R must not be parallel to the flange z axis");
+  }
+  x.normalize();
+  R_7R_.col(0) = x;
+  R_7R_.col(2) = params.n_7R;
+  R_7R_.col(1) = params.n_7R.cross(x);
+}
+
+void WamKinematics::frames(const Eigen::Ref<const Vector7d>& q,
+                           std::array<Eigen::Isometry3d, 8>& X_W) const {
+  X_W[0] = params_.X_W0;
+  for (int i = 0; i < kDof; ++i) X_W[i + 1] = X_W[i] * dhTransform(params_.dh[i], q[i]);
+}
+
+Eigen::Isometry3d WamKinematics::racketPose(const Eigen::Ref<const Vector7d>& q) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  frames(q, X);
+  Eigen::Isometry3d X_WR;
+  X_WR.linear() = X[7].linear() * R_7R_;
+  X_WR.translation() = X[7] * params_.p_7R_m;
+  X_WR.makeAffine();
+  return X_WR;
+}
+
+void WamKinematics::racketJacobian(const Eigen::Ref<const Vector7d>& q, Eigen::Isometry3d& X_WR,
+                                   Matrix67d& J) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  frames(q, X);
+  X_WR.linear() = X[7].linear() * R_7R_;
+  X_WR.translation() = X[7] * params_.p_7R_m;
+  X_WR.makeAffine();
+  const Eigen::Vector3d p = X_WR.translation();
+  for (int i = 0; i < kDof; ++i) {
+    const Eigen::Vector3d z = X[i].linear().col(2);
+    J.col(i).head<3>() = z.cross(p - X[i].translation());
+    J.col(i).tail<3>() = z;
+  }
+}
+
+bool WamKinematics::withinLimits(const Eigen::Ref<const Vector7d>& q, double margin) const {
+  for (int i = 0; i < kDof; ++i) {
+    if (!(q[i] >= params_.q_min_rad[i] + margin && q[i] <= params_.q_max_rad[i] - margin)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// One damped-least-squares run. The task has 5 rows: the racket centre (3, in m) and the
+// two components of the normal's rotation error orthogonal to the current normal (in rad;
+// the rotation about the normal is free). Step:
+//   Δq = J⁺ e + (I − J⁺ J) k (q_posture − q),   J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹,
+// clipped to max_step_rad and clamped inside the limits.
+bool WamKinematics::runDls(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_t,
+                           const Vector7d& posture, const IkOptions& o, Vector7d& q,
+                           int& iterations, double& e_p, double& e_a) const {
+  using Matrix57d = Eigen::Matrix<double, 5, kDof>;
+  using Matrix5d = Eigen::Matrix<double, 5, 5>;
+  const Vector7d lo = params_.q_min_rad.array() + o.limit_margin_rad;
+  const Vector7d hi = params_.q_max_rad.array() - o.limit_margin_rad;
+  Eigen::Isometry3d X;
+  Matrix67d J6;
+  for (int it = 0;; ++it) {
+    racketJacobian(q, X, J6);
+    const Eigen::Vector3d p = X.translation();
+    const Eigen::Vector3d n = X.linear().col(2);
+    const Eigen::Vector3d dp = p_t - p;
+    const Eigen::Vector3d axis = n.cross(n_t);
+    const double s = axis.norm();
+    const double angle = std::atan2(s, n.dot(n_t));
+    e_p = dp.norm();
+    e_a = angle;
+    if (e_p <= o.position_tolerance_m && e_a <= o.angle_tolerance_rad) return true;
+    if (it >= o.max_iterations) return false;
+    ++iterations;
+    // Rotation error as an angle-axis vector ⟂ n; basis u1, u2 of the plane ⟂ n.
+    Eigen::Vector3d u1 = X.linear().col(0), u2 = X.linear().col(1);
+    Eigen::Vector3d w_err = Eigen::Vector3d::Zero();
+    if (s > 1e-15) {
+      w_err = axis * (angle / s);
+    } else if (n.dot(n_t) < 0.0) {
+      w_err = u1 * M_PI;  // antiparallel: turn about any axis ⟂ n
+    }
+    Matrix57d J;
+    J.topRows<3>() = J6.topRows<3>();
+    J.row(3) = u1.transpose() * J6.bottomRows<3>();
+    J.row(4) = u2.transpose() * J6.bottomRows<3>();
+    Eigen::Matrix<double, 5, 1> e;
+    e.head<3>() = dp;
+    e[3] = u1.dot(w_err);
+    e[4] = u2.dot(w_err);
+    Matrix5d A = J * J.transpose();
+    A.diagonal().array() += o.damping * o.damping;
+    const Eigen::LDLT<Matrix5d> ldlt(A);
+    const Eigen::Matrix<double, kDof, 5> Jpinv = J.transpose() * ldlt.solve(Matrix5d::Identity());
+    Vector7d dq = Jpinv * e;
+    const Vector7d z = o.posture_gain * (posture - q);
+    dq += z - Jpinv * (J * z);
+    const double m = dq.cwiseAbs().maxCoeff();
+    if (m > o.max_step_rad) dq *= o.max_step_rad / m;
+    q = (q + dq).cwiseMax(lo).cwiseMin(hi);
+  }
+}
+
+IkResult WamKinematics::solveIk(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_target,
+                                const Eigen::Ref<const Vector7d>& q_seed, const IkOptions& o,
+                                Vector7d& q_out) const {
+  if (!p_t.allFinite() || !n_target.allFinite()) {
+    throw std::invalid_argument("WamKinematics::solveIk: target is not finite");
+  }
+  const double nn = n_target.norm();
+  if (!(nn > 0.0)) throw std::invalid_argument("WamKinematics::solveIk: zero target normal");
+  const Eigen::Vector3d n_t = n_target / nn;
+  const Vector7d lo = params_.q_min_rad.array() + o.limit_margin_rad;
+  const Vector7d hi = params_.q_max_rad.array() - o.limit_margin_rad;
+  const Vector7d posture =
+      o.posture.allFinite() ? o.posture : Vector7d(q_seed.cwiseMax(lo).cwiseMin(hi));
+
+  IkResult r;
+  double best = std::numeric_limits<double>::infinity();
+  Vector7d q_best = q_seed.cwiseMax(lo).cwiseMin(hi);
+  const Vector7d mid = 0.5 * (params_.q_min_rad + params_.q_max_rad);
+  const Vector7d half = 0.5 * (hi - lo);
+  for (int start = 0; start <= o.restarts; ++start) {
+    Vector7d q;
+    if (start == 0) {
+      q = q_seed;
+    } else if (start == 1) {
+      q = posture;
+    } else if (start == 2) {
+      q = mid;
+    } else {
+      // A fixed additive-recurrence (Kronecker) sequence over the box: deterministic,
+      // spread out, and independent of any RNG stream.
+      static constexpr double kPrimes[kDof] = {2, 3, 5, 7, 11, 13, 17};
+      for (int i = 0; i < kDof; ++i) {
+        const double u = std::fmod(std::sqrt(kPrimes[i]) * (start - 2), 1.0);
+        q[i] = mid[i] + half[i] * 0.8 * (2.0 * u - 1.0);
+      }
+    }
+    q = q.cwiseMax(lo).cwiseMin(hi);
+    double e_p = 0.0, e_a = 0.0;
+    ++r.starts;
+    const bool ok = runDls(p_t, n_t, posture, o, q, r.iterations, e_p, e_a);
+    // Rank candidates by error in a common scale (1 mm ~ 1 mrad).
+    const double score = e_p + e_a * 1.0;  // [m] + [rad] · 1 m/rad
+    if (ok) {
+      q_out = q;
+      r.converged = true;
+      r.position_error_m = e_p;
+      r.angle_error_rad = e_a;
+      return r;
+    }
+    if (score < best) {
+      best = score;
+      q_best = q;
+      r.position_error_m = e_p;
+      r.angle_error_rad = e_a;
+    }
+  }
+  q_out = q_best;
+  return r;
+}
+
+}  // namespace ttsim::kinematics
