@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -154,7 +155,11 @@ bool WamKinematics::runDls(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_
     const Eigen::LDLT<Matrix5d> ldlt(A);
     const Eigen::Matrix<double, kDof, 5> Jpinv = J.transpose() * ldlt.solve(Matrix5d::Identity());
     Vector7d dq = Jpinv * e;
-    const Vector7d z = o.posture_gain * (posture - q);
+    // The damped projector (I − J⁺J) is not an exact null-space projector: the posture pull
+    // leaks into the task by ~λ²/(σ²+λ²). Fading it with the task error removes that bias,
+    // so the iteration converges to the target instead of to a compromise.
+    const double fade = std::min(1.0, e.norm() / o.posture_fade_error);
+    const Vector7d z = (o.posture_gain * fade) * (posture - q);
     dq += z - Jpinv * (J * z);
     const double m = dq.cwiseAbs().maxCoeff();
     if (m > o.max_step_rad) dq *= o.max_step_rad / m;

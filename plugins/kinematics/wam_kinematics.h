@@ -18,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <limits>
 #include <stdexcept>
 
 namespace ttsim::kinematics {
@@ -56,6 +57,8 @@ struct IkOptions {
   double angle_tolerance_rad = 1e-3;  ///< angle between the racket normal and the target
   double max_step_rad = 0.2;       ///< largest joint change per iteration (∞-norm)
   double posture_gain = 0.1;       ///< null-space pull towards `posture` per iteration
+  /// The pull fades linearly once the task error (m and rad together) is below this.
+  double posture_fade_error = 0.05;
   /// Joints stay inside [q_min + margin, q_max − margin].
   double limit_margin_rad = 0.02;
   /// Null-space posture; if not finite (the default NaN), the seed is used.
