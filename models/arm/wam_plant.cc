@@ -324,7 +324,7 @@ void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,
                                const Eigen::Ref<const Vector7d>& torque, Vector7d& qdd) const {
   const Impl& m = *impl_;
   m.setScratch(q, qd);
-  m.sys.realize(m.scratch, Stage::Velocity);
+  m.sys.realize(m.scratch, Stage::Dynamics);  // calcAcceleration's precondition
   for (int i = 0; i < kDof; ++i) {
     // The same friction law as FrictionForce applies inside the integration.
     m.mob[i] = torque[i] + (m.opt.friction ? -m.fric_b[i] * qd[i] -

@@ -1,0 +1,152 @@
+// The Simbody WAM against the Eigen kinematics (two implementations, 1e-12), its dynamics
+// against itself (inverse vs forward), and gravity compensation over 2 s.
+#include "models/arm/wam_plant.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "models/arm/arm_params.h"
+#include "models/arm/controller.h"
+#include "plugins/kinematics/wam_kinematics.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
+
+namespace ttsim::arm {
+namespace {
+
+Vector7d randomQ(std::mt19937_64& rng) {
+  const auto& p = wam7wParams();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Vector7d q;
+  for (int i = 0; i < kDof; ++i) {
+    q[i] = p.joint(i).q_min_rad() + (p.joint(i).q_max_rad() - p.joint(i).q_min_rad()) * u(rng);
+  }
+  return q;
+}
+
+Vector7d restQ() {
+  Vector7d q;
+  for (int i = 0; i < kDof; ++i) q[i] = wam7wParams().rest_q_rad(i);
+  return q;
+}
+
+TEST(WamPlant, SimbodyKinematicsMatchEigenTo1e12AtRandomConfigurations) {
+  const WamPlant plant(wam7wParams());
+  const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(wam7wParams()));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int n = 0; n < 100; ++n) {
+    const Vector7d q = randomQ(rng);
+    Vector7d qd;
+    for (int i = 0; i < kDof; ++i) qd[i] = u(rng);
+    // Link frames.
+    std::array<Eigen::Isometry3d, 8> X_s, X_e;
+    plant.linkFrames(q, X_s);
+    kin.frames(q, X_e);
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_LT((X_s[i].matrix() - X_e[i].matrix()).cwiseAbs().maxCoeff(), 1e-12) << "frame " << i;
+    }
+    // Racket pose, normal and velocity (Simbody station velocity vs Jacobian · q̇).
+    const Eigen::Isometry3d R_s = plant.racketPose(q);
+    Eigen::Isometry3d R_e;
+    kinematics::Matrix67d J;
+    kin.racketJacobian(q, R_e, J);
+    EXPECT_LT((R_s.matrix() - R_e.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+    const RacketState r = plant.racketState(q, qd);
+    EXPECT_LT((r.p_W_m - R_e.translation()).norm(), 1e-12);
+    EXPECT_LT((r.n_W - R_e.linear().col(2)).norm(), 1e-12);
+    EXPECT_LT((r.v_W_mps - J.topRows<3>() * qd).norm(), 1e-12);
+  }
+}
+
+TEST(WamPlant, HangsFromTheCeilingWithTheRacket) {
+  const WamPlant plant(wam7wParams());
+  // Straight down: shoulder 0.346 m below the base, then 0.55 + 0.3 + 0.3 m of arm and racket.
+  const Eigen::Isometry3d X = plant.racketPose(Vector7d::Zero());
+  EXPECT_NEAR(X.translation().z(), -(0.346 + 0.55 + 0.30 + 0.30), 1e-12);
+  EXPECT_NEAR(X.translation().head<2>().norm(), 0.0, 1e-12);
+  // The moving mass: libbarrett's 19.46 kg plus the 0.18 kg racket.
+  EXPECT_NEAR(plant.totalMass_kg(), 19.4583 + 0.18, 1e-3);
+  // Swinging the shoulder forward (q2 > 0) moves the arm towards the opponent (−y).
+  Vector7d q = Vector7d::Zero();
+  q[1] = 0.5;
+  EXPECT_LT(plant.racketPose(q).translation().y(), -0.5);
+}
+
+TEST(WamPlant, InverseAndForwardDynamicsAgree) {
+  const WamPlant plant(wam7wParams());
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int n = 0; n < 50; ++n) {
+    const Vector7d q = randomQ(rng);
+    Vector7d qd, qdd, tau, qdd_back;
+    for (int i = 0; i < kDof; ++i) {
+      qd[i] = u(rng);
+      qdd[i] = 10 * u(rng);
+    }
+    plant.inverseDynamics(q, qd, qdd, tau);
+    plant.forwardDynamics(q, qd, tau, qdd_back);
+    EXPECT_LT((qdd_back - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1 + qdd.cwiseAbs().maxCoeff()));
+  }
+}
+
+// Gravity compensation: hold the rest posture with the controller's computed torque
+// (ID(q_rest, 0, 0) + PD, zero-order hold at 500 Hz), integrating every period (no rest
+// skipping here: WamPlant integrates whatever it is given).
+TEST(WamPlant, GravityCompensationHoldsTheArmWithin1e6RadFor2s) {
+  WamPlant plant(wam7wParams());
+  const ComputedTorqueController ctrl(wam7wParams());
+  const Vector7d q0 = restQ();
+  plant.reset(q0, Vector7d::Zero());
+  double worst = 0.0;
+  Vector7d tau;
+  for (int k = 0; k < 1000; ++k) {
+    ctrl.compute(plant, plant.q(), plant.qd(), q0, Vector7d::Zero(), Vector7d::Zero(), tau);
+    plant.setTorque(tau);
+    plant.stepPeriod();
+    worst = std::max(worst, (plant.q() - q0).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_EQ(plant.stats().periods, 1000);
+  EXPECT_EQ(plant.stats().skipped, 0);
+  // Without the torque the arm falls: the test above is not vacuous.
+  plant.reset(q0, Vector7d::Zero());
+  plant.setTorque(Vector7d::Zero());
+  for (int k = 0; k < 50; ++k) plant.stepPeriod();
+  EXPECT_GT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-2);
+}
+
+TEST(WamPlant, FixedStepMustDivideThePeriod) {
+  PlantOptions o;
+  o.fixed_step_s = 0.0015;
+  EXPECT_THROW(WamPlant(wam7wParams(), o), std::invalid_argument);
+}
+
+TEST(WamPlant, FrictionOptionDampsAFreeSwing) {
+  PlantOptions o;
+  o.friction = true;
+  WamPlant with(wam7wParams(), o), without(wam7wParams());
+  Vector7d qd = Vector7d::Zero();
+  qd[0] = 2.0;  // spin the base yaw: gravity does not act on it
+  Vector7d q = restQ();
+  with.reset(q, qd);
+  without.reset(q, qd);
+  Vector7d qdd_f, qdd_0;
+  with.forwardDynamics(q, qd, Vector7d::Zero(), qdd_f);
+  without.forwardDynamics(q, qd, Vector7d::Zero(), qdd_0);
+  // The difference is M⁻¹ τ_friction with τ_friction[0] = −1.98 · 2 − 0.
+  Vector7d tau_back;
+  with.inverseDynamics(q, qd, qdd_f - qdd_0, tau_back);
+  Vector7d tau_gc;
+  with.inverseDynamics(q, qd, Vector7d::Zero(), tau_gc);
+  // ID(q, qd, a) − ID(q, qd, 0) = M a
+  EXPECT_NEAR((tau_back - tau_gc)[0], -1.98 * 2.0, 1e-9);
+  for (int k = 0; k < 100; ++k) {
+    with.stepPeriod();
+    without.stepPeriod();
+  }
+  EXPECT_LT(std::abs(with.qd()[0]), std::abs(without.qd()[0]));
+}
+
+}  // namespace
+}  // namespace ttsim::arm
