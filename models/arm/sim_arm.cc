@@ -269,14 +269,14 @@ void SimulatedArm::startReturnToRest(const std::string& text) {
       config_.params.return_to_rest_s());
 }
 
-double SimulatedArm::tableDistance(const Vector7d* q, std::string* which) {
+double SimulatedArm::tableDistance(const Vector7d* q, int* which) {
   std::array<Eigen::Isometry3d, 8> X_W;
   plant_->linkFrames(q ? *q : plant_->q(), X_W);
   // Exact distances are needed only near the stop distance; 0.1 m of slack above it.
   const TableDistance d =
       guard_->minDistance(X_W, config_.params.table_stop_distance_m() + 0.1);
   if (d.exact) ++loop_.guard_exact_checks;
-  if (which && d.geometry >= 0) *which = guard_->geometryName(d.geometry);
+  if (which) *which = d.geometry;
   return d.distance_m;
 }
 
@@ -356,26 +356,30 @@ void SimulatedArm::controlTick() {
   // when the arm provably did not move since the last check.
   const bool resting = at_rest_ && (qd.array() == 0.0).all();
   if (config_.table_guard && mode_ != ArmMode::kReturnToRest && !resting) {
-    std::string which;
+    // No strings are built unless the arm stops: this runs at every tick.
+    int which = -1;
     double d = tableDistance(nullptr, &which);
     min_table_distance_m_ = std::min(min_table_distance_m_, d);
-    std::string where = "measured";
+    bool ahead = false;
     if (mode_ == ArmMode::kTrack && config_.guard_preview_s > 0.0) {
       Vector7d qp, qdp, qddp;
       trajectory_->evaluate(t + config_.guard_preview_s, qp, qdp, qddp);
-      std::string which_p;
+      int which_p = -1;
       const double dp = tableDistance(&qp, &which_p);
       if (dp < d) {
         d = dp;
         which = which_p;
-        where = "desired in " + std::to_string(config_.guard_preview_s) + " s";
+        ahead = true;
       }
     }
     if (d < config_.params.table_stop_distance_m()) {
       std::ostringstream os;
       os.precision(6);
-      os << "table proximity: " << which << " " << d << " m from the table (" << where
-         << " configuration), below " << config_.params.table_stop_distance_m()
+      os << "table proximity: " << (which >= 0 ? guard_->geometryName(which) : "?") << " " << d
+         << " m from the table ("
+         << (ahead ? "desired configuration " + std::to_string(config_.guard_preview_s) + " s ahead"
+                   : std::string("measured configuration"))
+         << "), below " << config_.params.table_stop_distance_m()
          << " m; stopping and returning to rest";
       startReturnToRest(os.str());
       trajectory_->evaluate(t, q_d_, qd_d_, qdd_d_);

@@ -108,7 +108,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
  private:
   void stop(StopReason reason, const std::string& text);
   void startReturnToRest(const std::string& text);
-  double tableDistance(const Vector7d* q, std::string* which);
+  double tableDistance(const Vector7d* q, int* which);
   bool nextStateViolates(const Vector7d& q, const Vector7d& qd, std::string& text) const;
 
   SimArmConfig config_;
