@@ -5,7 +5,8 @@
 
 namespace ttsim::arm {
 
-ComputedTorqueController::ComputedTorqueController(const proto::ArmParams& p) {
+ComputedTorqueController::ComputedTorqueController(const proto::ArmParams& p, FeedForwardAt ff)
+    : ff_(ff) {
   for (int i = 0; i < kDof; ++i) {
     kp_[i] = p.joint(i).kp_nm_per_rad();
     kd_[i] = p.joint(i).kd_nms_per_rad();
@@ -32,7 +33,11 @@ bool ComputedTorqueController::compute(const WamPlant& model, const Vector7d& q,
                                        const Vector7d& qd_d, const Vector7d& qdd_d,
                                        Vector7d& tau) const {
   Vector7d tau_ff;
-  model.inverseDynamics(q_d, qd_d, qdd_d, tau_ff);
+  if (ff_ == FeedForwardAt::kMeasuredState) {
+    model.inverseDynamicsAtState(qdd_d, tau_ff);
+  } else {
+    model.inverseDynamics(q_d, qd_d, qdd_d, tau_ff);
+  }
   return feedback(tau_ff, q, qd, q_d, qd_d, tau);
 }
 

@@ -4,10 +4,12 @@
 //
 //   τ = ID(q_d, q̇_d, q̈_d) + Kp (q_d − q) + Kd (q̇_d − q̇),   τ_i ← clamp(τ_i, −τmax_i, τmax_i)
 //
-// The feed-forward is evaluated on the desired state (as SL's feed-forward controllers do),
-// so it is smooth and noise-free; the PD gains are libbarrett's (wam7w.conf). The model
-// used for the feed-forward is whatever WamPlant is passed in: the true plant by default,
-// another parameter set to study mismatch.
+// The inverse dynamics is evaluated at the measured state (q, q̇) by default — textbook
+// computed torque, and the cheapest: it shares the plant's realization with its next step —
+// or at the desired state (q_d, q̇_d), as SL's feed-forward controllers do. The PD gains
+// are libbarrett's (wam7w.conf). The model is the WamPlant passed in: the true plant, or a
+// plant built from other parameters to study mismatch (then use kDesiredState, which does
+// not read that model's integrated state).
 #pragma once
 
 #include "arm.pb.h"
@@ -17,13 +19,22 @@ namespace ttsim::arm {
 
 class WamPlant;
 
+/// Where the feed-forward inverse dynamics is evaluated.
+enum class FeedForwardAt : std::uint8_t {
+  kMeasuredState = 0,  ///< ID(q, q̇, q̈_d) on the model's integrated state (must be (q, q̇))
+  kDesiredState = 1,   ///< ID(q_d, q̇_d, q̈_d) on a scratch state
+};
+
 class ComputedTorqueController {
  public:
   /// Gains and torque limits from validated parameters.
-  explicit ComputedTorqueController(const proto::ArmParams& params);
+  explicit ComputedTorqueController(const proto::ArmParams& params,
+                                    FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState);
+  FeedForwardAt feedForwardAt() const { return ff_; }
 
   /// The saturated torque for one tick into `torque_Nm`; returns true if any joint was
-  /// clipped. `model` provides the inverse dynamics (its scratch state is used).
+  /// clipped. `model` provides the inverse dynamics; with kMeasuredState its integrated
+  /// state must be (q, qd).
   bool compute(const WamPlant& model, const Vector7d& q, const Vector7d& qd, const Vector7d& q_d,
                const Vector7d& qd_d, const Vector7d& qdd_d, Vector7d& torque_Nm) const;
 
@@ -41,6 +52,7 @@ class ComputedTorqueController {
 
  private:
   Vector7d kp_, kd_, torque_max_;
+  FeedForwardAt ff_;
 };
 
 }  // namespace ttsim::arm

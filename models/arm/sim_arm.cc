@@ -50,7 +50,7 @@ SimulatedArm::SimulatedArm(std::string name, SimArmConfig config)
     : ContinuousModel(std::move(name)),
       config_((validateArmParams(config.params), std::move(config))),
       plant_(std::make_unique<WamPlant>(config_.params, config_.plant)),
-      controller_(config_.params),
+      controller_(config_.params, config_.feed_forward),
       guard_(std::make_unique<TableGuard>(config_.params, config_.table)),
       grid_(static_cast<std::uint64_t>(config_.params.control_rate_hz()), 1, 0) {
   const auto& p = config_.params;
@@ -271,7 +271,11 @@ void SimulatedArm::startReturnToRest(const std::string& text) {
 
 double SimulatedArm::tableDistance(const Vector7d* q, int* which) {
   std::array<Eigen::Isometry3d, 8> X_W;
-  plant_->linkFrames(q ? *q : plant_->q(), X_W);
+  if (q) {
+    plant_->linkFrames(*q, X_W);
+  } else {
+    plant_->currentLinkFrames(X_W);
+  }
   // Exact distances are needed only near the stop distance; 0.1 m of slack above it.
   const TableDistance d =
       guard_->minDistance(X_W, config_.params.table_stop_distance_m() + 0.1);

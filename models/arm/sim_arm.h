@@ -39,6 +39,7 @@ struct SimArmConfig {
   /// Validated arm parameters (default: the embedded wam7w.pbtxt).
   proto::ArmParams params;
   PlantOptions plant;
+  FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState;
   TableBox table;
   bool table_guard = true;
   /// Also check the desired configuration this far ahead in a tracked trajectory [s].

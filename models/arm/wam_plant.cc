@@ -26,6 +26,7 @@ const char* integratorName(IntegratorKind kind) {
     case IntegratorKind::kRungeKuttaMerson: return "RungeKuttaMerson";
     case IntegratorKind::kRungeKuttaFeldberg: return "RungeKuttaFeldberg";
     case IntegratorKind::kVerlet: return "Verlet";
+    case IntegratorKind::kSemiExplicitEulerDirect: return "SemiExplicitEulerDirect";
   }
   return "?";
 }
@@ -80,7 +81,8 @@ struct WamPlant::Impl {
         forces(sys),
         gravity(forces, matter, -SimTK::ZAxis, p.gravity_mps2()),
         discrete(forces, matter) {
-    if (o.integrator == IntegratorKind::kSemiExplicitEuler) {
+    if (o.integrator == IntegratorKind::kSemiExplicitEuler ||
+        o.integrator == IntegratorKind::kSemiExplicitEulerDirect) {
       const double n = period / o.fixed_step_s;
       if (!(o.fixed_step_s > 0.0) || std::abs(n - std::round(n)) > 1e-9) {
         throw std::invalid_argument("WamPlant: fixed_step_s = " + std::to_string(o.fixed_step_s) +
@@ -161,6 +163,8 @@ struct WamPlant::Impl {
 
   void makeIntegrator() {
     switch (opt.integrator) {
+      case IntegratorKind::kSemiExplicitEulerDirect:
+        return;  // no Integrator object
       case IntegratorKind::kSemiExplicitEuler:
         integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(sys, opt.fixed_step_s);
         break;
@@ -194,8 +198,35 @@ struct WamPlant::Impl {
     }
   }
 
+  bool direct() const { return opt.integrator == IntegratorKind::kSemiExplicitEulerDirect; }
+  const SimTK::State& current() const { return direct() ? dstate : integ->getState(); }
+
+  // One period of semi-explicit Euler on dstate, in substeps of fixed_step_s. Only
+  // MobilizedBody's out-of-line accessors touch the State: Simbody's inline State internals,
+  // instantiated in our objects, interpose over the library's own and are not ABI-compatible
+  // with the Debian build (a segfault in realizeTopology). The State's time is not advanced:
+  // nothing in this system depends on time (the plant keeps its own clock, n).
+  void directPeriod() {
+    const int nsub = static_cast<int>(std::lround(period / opt.fixed_step_s));
+    const double h = period / nsub;
+    for (int j = 0; j < nsub; ++j) {
+      sys.realize(dstate, Stage::Acceleration);
+      ++direct_realizations;
+      for (int i = 0; i < kDof; ++i) {
+        udot[i] = pins[i].getOneUDot(dstate, SimTK::MobilizerUIndex(0));
+        residual[i] = pins[i].getOneU(dstate, SimTK::MobilizerUIndex(0)) + h * udot[i];
+      }
+      for (int i = 0; i < kDof; ++i) {
+        // Pin joints: q̇ = u, with the new u (semi-explicit).
+        pins[i].setOneU(dstate, 0, residual[i]);
+        pins[i].setOneQ(dstate, 0, pins[i].getOneQ(dstate, SimTK::MobilizerQIndex(0)) + h * residual[i]);
+      }
+      ++direct_steps;
+    }
+  }
+
   void readState() {
-    const SimTK::State& s = integ->getState();
+    const SimTK::State& s = current();
     for (int i = 0; i < kDof; ++i) {
       q[i] = pins[i].getAngle(s);
       qd[i] = pins[i].getRate(s);
@@ -224,6 +255,8 @@ struct WamPlant::Impl {
   std::int64_t n = 0;         // control periods since reset (the plant's own clock)
   bool time_dirty = false;    // periods were skipped: the integrator's time must be reset
   bool torque_dirty = true;   // the held torque changed since the last step
+  SimTK::State dstate;        // the integrated state of kSemiExplicitEulerDirect
+  std::int64_t direct_steps = 0, direct_realizations = 0;
 };
 
 WamPlant::WamPlant(const proto::ArmParams& params, const PlantOptions& options)
@@ -250,7 +283,12 @@ void WamPlant::reset(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const
   m.tau_vec = 0.0;
   m.discrete.setAllMobilityForces(s, m.tau_vec);
   s.setTime(0.0);
-  m.integ->initialize(s);
+  if (m.direct()) {
+    m.dstate = s;
+    m.direct_steps = m.direct_realizations = 0;
+  } else {
+    m.integ->initialize(s);
+  }
   m.n = 0;
   m.time_dirty = false;
   m.torque_dirty = false;
@@ -268,6 +306,18 @@ void WamPlant::setTorque(const Eigen::Ref<const Vector7d>& torque) {
 
 void WamPlant::stepPeriod() {
   Impl& m = *impl_;
+  if (m.direct()) {
+    if (m.torque_dirty) m.discrete.setAllMobilityForces(m.dstate, m.tau_vec);
+    m.torque_dirty = false;
+    m.time_dirty = false;
+    m.directPeriod();
+    ++m.n;
+    ++m.stats.periods;
+    m.stats.steps = m.direct_steps;
+    m.stats.realizations = m.direct_realizations;
+    m.readState();
+    return;
+  }
   const double t_target = static_cast<double>(m.n + 1) * m.period;
   if (m.torque_dirty || m.time_dirty) {
     SimTK::State& as = m.integ->updAdvancedState();
@@ -317,6 +367,25 @@ void WamPlant::inverseDynamics(const Eigen::Ref<const Vector7d>& q,
                                                 m.gravity.getBodyForces(m.scratch), m.udot,
                                                 m.residual);
   for (int i = 0; i < kDof; ++i) tau[i] = m.residual[i];
+}
+
+void WamPlant::inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd,
+                                      Vector7d& tau) const {
+  const Impl& m = *impl_;
+  const SimTK::State& s = m.current();
+  m.sys.realize(s, Stage::Velocity);
+  for (int i = 0; i < kDof; ++i) m.udot[i] = qdd[i];
+  m.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), m.gravity.getBodyForces(s),
+                                                m.udot, m.residual);
+  for (int i = 0; i < kDof; ++i) tau[i] = m.residual[i];
+}
+
+void WamPlant::currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const {
+  const Impl& m = *impl_;
+  const SimTK::State& s = m.current();
+  m.sys.realize(s, Stage::Position);
+  X_W[0] = toEigen(m.X_G0);
+  for (int i = 0; i < kDof; ++i) X_W[i + 1] = toEigen(m.pins[i].getBodyTransform(s));
 }
 
 void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,

@@ -35,13 +35,17 @@ enum class IntegratorKind : std::uint8_t {
   kRungeKuttaMerson = 3,
   kRungeKuttaFeldberg = 4,
   kVerlet = 5,
+  /// The semi-explicit Euler step (u₁ = u₀ + h q̈(q₀, u₀); q₁ = q₀ + h u₁, as Simbody's
+  /// SemiExplicitEulerIntegrator) written directly on the State: one realize(Acceleration)
+  /// per step, no Integrator object, no reinitialize at torque changes.
+  kSemiExplicitEulerDirect = 6,
 };
 const char* integratorName(IntegratorKind kind);
 
 struct PlantOptions {
-  IntegratorKind integrator = IntegratorKind::kSemiExplicitEuler;
+  IntegratorKind integrator = IntegratorKind::kSemiExplicitEulerDirect;
   double accuracy = 1e-3;        ///< for the error-controlled integrators
-  double fixed_step_s = 0.002;   ///< SemiExplicitEuler's step; must divide the period
+  double fixed_step_s = 0.002;   ///< SemiExplicitEuler(Direct)'s step; must divide the period
   bool friction = false;         ///< joint friction from the parameters
   double friction_smoothing_radps = 0.01;  ///< ε of the Coulomb tanh
 };
@@ -81,6 +85,12 @@ class WamPlant {
   const Vector7d& qd() const;
   const Vector7d& torque() const;
   const PlantStats& stats() const;
+
+  /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) at the integrated state's (q, q̇). Cheaper than
+  /// inverseDynamics(): it shares the integrated state's kinematics with the next step.
+  void inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd, Vector7d& torque_Nm) const;
+  /// Link frames at the integrated state (as linkFrames(q())), sharing its realization.
+  void currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const;
 
   // --- Model queries on a scratch state (do not touch the integrated state) ---
   /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q): the torque that produces q̈ (no friction).

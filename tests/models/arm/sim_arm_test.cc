@@ -107,8 +107,8 @@ TEST(SimulatedArm, TracksAQuinticStrokeAtHittingSpeed) {
 }
 
 TEST(SimulatedArm, EveryIntegratorTracksTheStrokeWithinTheSameBound) {
-  for (IntegratorKind kind : {IntegratorKind::kSemiExplicitEuler2, IntegratorKind::kRungeKutta3,
-                              IntegratorKind::kRungeKuttaMerson}) {
+  for (IntegratorKind kind : {IntegratorKind::kSemiExplicitEuler, IntegratorKind::kSemiExplicitEuler2,
+                              IntegratorKind::kRungeKutta3, IntegratorKind::kRungeKuttaMerson}) {
     SimArmConfig c = SimArmConfig::defaults();
     c.plant.integrator = kind;
     SimulatedArm arm("arm", c);
@@ -120,6 +120,33 @@ TEST(SimulatedArm, EveryIntegratorTracksTheStrokeWithinTheSameBound) {
     EXPECT_LT(t.max_joint_error_rad, kMaxJointError_rad) << integratorName(kind);
     EXPECT_LT(t.racket_error_at_hit_m, kRacketErrorAtHit_m) << integratorName(kind);
   }
+}
+
+// The direct semi-explicit Euler stepper is Simbody's SemiExplicitEulerIntegrator at a fixed
+// 2 ms step, written without the Integrator object: same trajectory to roundoff.
+TEST(SimulatedArm, DirectSemiExplicitEulerEqualsSimbodysIntegrator) {
+  SimArmConfig direct = SimArmConfig::defaults(), simbody = SimArmConfig::defaults();
+  direct.plant.integrator = IntegratorKind::kSemiExplicitEulerDirect;
+  simbody.plant.integrator = IntegratorKind::kSemiExplicitEuler;
+  SimulatedArm a("a", direct), b("b", simbody);
+  const auto stroke = Stroke::make();
+  double worst = 0.0;
+  for (SimulatedArm* arm : {&a, &b}) {
+    arm->resetTrial(restQ());
+    arm->controlTick();
+    ASSERT_TRUE(arm->commandTrajectory(stroke, Stroke::hit_s()));
+  }
+  for (int k = 0; k < 300; ++k) {
+    for (SimulatedArm* arm : {&a, &b}) {
+      arm->advancePeriod();
+      arm->controlTick();
+    }
+    worst = std::max(worst, (a.state().q_rad - b.state().q_rad).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-12);
+  // One forward dynamics per integrated period (the first was skipped at rest).
+  EXPECT_EQ(a.plant().stats().realizations, 300 - a.plant().stats().skipped);
+  EXPECT_EQ(a.plant().stats().skipped, 1);
 }
 
 TEST(SimulatedArm, SkipsIntegrationOnlyWhileProvablyAtRest) {
@@ -296,7 +323,7 @@ TEST(SimulatedArm, TrackingTicksAllocateNothingBeyondSimbodysInternals) {
   probe.stepPeriod();
   const long per_step = g_allocations.load() - b;
   b = g_allocations.load();
-  probe.inverseDynamics(restQ(), Vector7d::Ones(), Vector7d::Ones(), tau);
+  probe.inverseDynamicsAtState(Vector7d::Ones(), tau);
   const long per_id = g_allocations.load() - b;
 
   const long before = g_allocations.load();
