@@ -40,6 +40,16 @@ bool readVector(const google::protobuf::RepeatedField<double>& f, Vector7d& out)
 
 }  // namespace
 
+proto::ArmStop toProto(const StopRecord& s) {
+  static_assert(static_cast<int>(StopReason::kBadCommand) == proto::ARM_STOP_BAD_COMMAND,
+                "StopReason must mirror proto::ArmStopReason");
+  proto::ArmStop p;
+  p.set_t_s(s.t_s);
+  p.set_reason(static_cast<proto::ArmStopReason>(s.reason));
+  p.set_text(s.text);
+  return p;
+}
+
 SimArmConfig SimArmConfig::defaults() {
   SimArmConfig c;
   c.params = wam7wParams();
@@ -52,6 +62,7 @@ SimulatedArm::SimulatedArm(std::string name, SimArmConfig config)
       plant_(std::make_unique<WamPlant>(config_.params, config_.plant)),
       controller_(config_.params, config_.feed_forward),
       guard_(std::make_unique<TableGuard>(config_.params, config_.table)),
+      chain_(config_.params),
       grid_(static_cast<std::uint64_t>(config_.params.control_rate_hz()), 1, 0) {
   const auto& p = config_.params;
   for (int i = 0; i < kDof; ++i) {
@@ -128,13 +139,13 @@ void SimulatedArm::onTrialStart(EngineContext& ctx) {
 }
 
 void SimulatedArm::onTrialEnd(EngineContext& ctx, proto::TrialRecord&) {
-  ctx.reportMetric("arm.stops", static_cast<double>(stops_.size()));
-  ctx.reportMetric("arm.first_stop_reason",
+  ctx.reportMetric("stops", static_cast<double>(stops_.size()));
+  ctx.reportMetric("first_stop_reason",
                    stops_.empty() ? 0.0 : static_cast<double>(stops_.front().reason));
-  ctx.reportMetric("arm.min_table_distance_m", min_table_distance_m_);
-  ctx.reportMetric("arm.saturated_ticks", static_cast<double>(loop_.saturated_ticks));
-  ctx.reportMetric("arm.missed_ticks", static_cast<double>(loop_.missed_ticks));
-  ctx.reportMetric("arm.skipped_periods", static_cast<double>(plant_->stats().skipped));
+  ctx.reportMetric("min_table_distance_m", min_table_distance_m_);
+  ctx.reportMetric("saturated_ticks", static_cast<double>(loop_.saturated_ticks));
+  ctx.reportMetric("missed_ticks", static_cast<double>(loop_.missed_ticks));
+  ctx.reportMetric("skipped_periods", static_cast<double>(plant_->stats().skipped));
 }
 
 Advance SimulatedArm::advanceTo(TimeNs frontier_ns) {
@@ -272,13 +283,13 @@ void SimulatedArm::startReturnToRest(const std::string& text) {
 double SimulatedArm::tableDistance(const Vector7d* q, int* which) {
   std::array<Eigen::Isometry3d, 8> X_W;
   if (q) {
-    plant_->linkFrames(*q, X_W);
+    chain_.frames(*q, X_W);
   } else {
     plant_->currentLinkFrames(X_W);
   }
-  // Exact distances are needed only near the stop distance; 0.1 m of slack above it.
-  const TableDistance d =
-      guard_->minDistance(X_W, config_.params.table_stop_distance_m() + 0.1);
+  // Exact distances are needed only below the stop distance: a lower bound above it
+  // already clears the check.
+  const TableDistance d = guard_->minDistance(X_W, config_.params.table_stop_distance_m());
   if (d.exact) ++loop_.guard_exact_checks;
   if (which) *which = d.geometry;
   return d.distance_m;

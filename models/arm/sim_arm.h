@@ -35,6 +35,9 @@
 
 namespace ttsim::arm {
 
+/// A stop as the trial record carries it (proto::ArmStop).
+proto::ArmStop toProto(const StopRecord& stop);
+
 struct SimArmConfig {
   /// Validated arm parameters (default: the embedded wam7w.pbtxt).
   proto::ArmParams params;
@@ -116,6 +119,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   std::unique_ptr<WamPlant> plant_;
   ComputedTorqueController controller_;
   std::unique_ptr<TableGuard> guard_;
+  DhChain chain_;
   PeriodicGrid grid_;
   Vector7d q_rest_, q_min_, q_max_, qd_max_, qdd_max_;
 

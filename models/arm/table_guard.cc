@@ -101,6 +101,34 @@ TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
 
 TableGuard::~TableGuard() = default;
 
+DhChain::DhChain(const proto::ArmParams& p) {
+  const Eigen::Quaterniond q_base(p.base_qw(), p.base_qx(), p.base_qy(), p.base_qz());
+  X_W0_ = Eigen::Isometry3d::Identity();
+  X_W0_.linear() = q_base.toRotationMatrix();
+  X_W0_.translation() = X_W0_.linear() * Eigen::Vector3d(0.0, 0.0, p.base_to_shoulder_m());
+  for (int i = 0; i < 7; ++i) {
+    const auto& j = p.joint(i);
+    a_[i] = j.dh_a_m();
+    d_[i] = j.dh_d_m();
+    ca_[i] = std::cos(j.dh_alpha_rad());
+    sa_[i] = std::sin(j.dh_alpha_rad());
+    offset_[i] = j.dh_theta_offset_rad();
+  }
+}
+
+void DhChain::frames(const Eigen::Matrix<double, 7, 1>& q,
+                     std::array<Eigen::Isometry3d, 8>& X_W) const {
+  // X_{i-1,i} = Rz(θ) Tz(d) Tx(a) Rx(α).
+  X_W[0] = X_W0_;
+  for (int i = 0; i < 7; ++i) {
+    const double th = q[i] + offset_[i], ct = std::cos(th), st = std::sin(th);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() << ct, -st * ca_[i], st * sa_[i], st, ct * ca_[i], -ct * sa_[i], 0.0, sa_[i], ca_[i];
+    X.translation() << a_[i] * ct, a_[i] * st, d_[i];
+    X_W[i + 1] = X_W[i] * X;
+  }
+}
+
 int TableGuard::geometryCount() const { return static_cast<int>(impl_->geoms.size()); }
 const std::string& TableGuard::geometryName(int index) const { return impl_->geoms.at(index).name; }
 

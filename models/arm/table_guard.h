@@ -39,6 +39,20 @@ struct TableBox {
   Eigen::Vector3d size_m() const { return {width_m, length_m, thickness_m}; }
 };
 
+/// The arm's link frames from its DH table (libbarrett convention, as WamPlant's bodies),
+/// for the guard's look-ahead checks: ~20x cheaper than realizing a Simbody scratch state.
+/// Consistent with WamPlant::linkFrames to 1e-12 (tests/models/arm).
+class DhChain {
+ public:
+  explicit DhChain(const proto::ArmParams& params);
+  /// X_W[0] = DH base frame (shoulder) in W, X_W[i] = link i's frame, i = 1..7. q in rad.
+  void frames(const Eigen::Matrix<double, 7, 1>& q_rad, std::array<Eigen::Isometry3d, 8>& X_W) const;
+
+ private:
+  Eigen::Isometry3d X_W0_;
+  std::array<double, 7> a_{}, d_{}, ca_{}, sa_{}, offset_{};
+};
+
 /// Closest geometry to the table.
 struct TableDistance {
   double distance_m = 0.0;  ///< ≤ 0 means contact; exact (FCL) when `exact`

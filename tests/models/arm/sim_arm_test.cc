@@ -397,5 +397,52 @@ TEST(SimulatedArm, RunsInTheEngineOnTheControlGridAndObserversDoNotChangeIt) {
             1e-3);
 }
 
+// Per-tick setpoints through the engine's "arm/command" topic (what an agent publishes).
+class SetpointPublisher final : public Component {
+ public:
+  SetpointPublisher() : Component("agent") {}
+  void onTrialStart(EngineContext& ctx) override {
+    ctx.schedulePeriodic(500, 1, 0, Phase::kDecide, [](EngineContext& c) {
+      Vector7d q, qd, qdd;
+      Stroke::make()->evaluate(c.nowSeconds() + 0.002, q, qd, qdd);
+      proto::ArmCommand cmd;
+      cmd.set_mode(proto::ArmCommand::TRACK);
+      for (int i = 0; i < kDof; ++i) {
+        cmd.add_q_rad(q[i]);
+        cmd.add_qd_radps(qd[i]);
+        cmd.add_qdd_radps2(qdd[i]);
+      }
+      c.publish("arm/command", cmd);
+    });
+    ctx.scheduleAt(secondsToNs(0.6), Phase::kRecord, [](EngineContext& c) { c.endTrial(); });
+    // A malformed command is refused and recorded.
+    ctx.scheduleAt(secondsToNs(0.3), Phase::kDecide, [](EngineContext& c) {
+      proto::ArmCommand bad;
+      bad.set_mode(proto::ArmCommand::TORQUE);
+      bad.add_torque_nm(1.0);
+      c.publish("arm/command", bad);
+    });
+  }
+};
+
+TEST(SimulatedArm, FollowsSetpointsFromTheCommandTopic) {
+  Simulation sim(SimulationConfig{});
+  auto& arm = sim.add(std::make_unique<SimulatedArm>("arm", SimArmConfig::defaults()));
+  sim.add(std::make_unique<SetpointPublisher>());
+  sim.assemble();
+  proto::TrialRecord record;
+  sim.runTrial(0, record);
+  EXPECT_EQ(arm.state().mode, ArmMode::kTrack);
+  EXPECT_LT((arm.state().q_rad - Stroke::end()).cwiseAbs().maxCoeff(), 5e-3);
+  ASSERT_EQ(arm.stops().size(), 1u);
+  EXPECT_EQ(arm.stops()[0].reason, StopReason::kBadCommand);
+  const proto::ArmStop p = toProto(arm.stops()[0]);
+  EXPECT_EQ(p.reason(), proto::ARM_STOP_BAD_COMMAND);
+  EXPECT_NE(p.text().find("7 finite values"), std::string::npos);
+  bool found = false;
+  for (const auto& m : record.metric()) found |= m.name() == "arm.stops" && m.value() == 1.0;
+  EXPECT_TRUE(found);
+}
+
 }  // namespace
 }  // namespace ttsim::arm

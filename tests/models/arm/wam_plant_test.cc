@@ -8,6 +8,7 @@
 
 #include "models/arm/arm_params.h"
 #include "models/arm/controller.h"
+#include "models/arm/table_guard.h"
 #include "plugins/kinematics/wam_kinematics.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 
@@ -33,6 +34,7 @@ Vector7d restQ() {
 TEST(WamPlant, SimbodyKinematicsMatchEigenTo1e12AtRandomConfigurations) {
   const WamPlant plant(wam7wParams());
   const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(wam7wParams()));
+  const DhChain chain(wam7wParams());
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   for (int n = 0; n < 100; ++n) {
@@ -45,6 +47,12 @@ TEST(WamPlant, SimbodyKinematicsMatchEigenTo1e12AtRandomConfigurations) {
     kin.frames(q, X_e);
     for (int i = 0; i < 8; ++i) {
       EXPECT_LT((X_s[i].matrix() - X_e[i].matrix()).cwiseAbs().maxCoeff(), 1e-12) << "frame " << i;
+    }
+    // The guard's own DH chain.
+    std::array<Eigen::Isometry3d, 8> X_c;
+    chain.frames(q, X_c);
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_LT((X_s[i].matrix() - X_c[i].matrix()).cwiseAbs().maxCoeff(), 1e-12) << "frame " << i;
     }
     // Racket pose, normal and velocity (Simbody station velocity vs Jacobian · q̇).
     const Eigen::Isometry3d R_s = plant.racketPose(q);
