@@ -8,7 +8,11 @@
 //
 // Torques are held between control ticks (zero-order hold, as the WAM's CAN bus applies
 // them) through Force::DiscreteForces, and the state is advanced one control period at a
-// time by a Simbody integrator chosen in PlantOptions (measured in bench/arm).
+// time by the stepper chosen in PlantOptions (measured in bench/arm: the default, semi-
+// explicit Euler at the 2 ms control step written directly on the State, costs one forward
+// dynamics per period and tracks strokes as well as RK-Merson, RK3 or SemiExplicitEuler2).
+// The joints have no mechanical stops in the model: the limits are kept by the controller's
+// safety checks (sim_arm.h), as on the real arm's software limits.
 // Optional joint friction: τ_f = −b q̇ − c tanh(q̇ / ε) (Force::Custom, inside the step).
 //
 // Only models/arm/*.cc include Simbody.h; this header does not.
@@ -76,7 +80,9 @@ class WamPlant {
   void reset(const Eigen::Ref<const Vector7d>& q_rad, const Eigen::Ref<const Vector7d>& qd_radps);
   /// Torque held from now on [N·m] (zero-order hold).
   void setTorque(const Eigen::Ref<const Vector7d>& torque_Nm);
-  /// Integrate one control period under the held torque. No allocation after the first call.
+  /// Integrate one control period under the held torque. Our code allocates nothing here;
+  /// Simbody 3.7 does internally (measured: 2 per period with kSemiExplicitEulerDirect,
+  /// ~55 with its Integrator classes, which also reinitialize at every torque change).
   void stepPeriod();
   /// Let one control period pass without integrating (the caller has proven the arm is at
   /// rest: q̇ = 0 and the held torque balances gravity). The state is unchanged.
