@@ -101,6 +101,19 @@ TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
 
 TableGuard::~TableGuard() = default;
 
+TableBox tableBoxFromWorld(const proto::World& w) {
+  TableBox t;
+  if (w.has_base_height_m()) t.base_above_floor_m = w.base_height_m();
+  if (w.has_table()) {
+    const auto& tb = w.table();
+    if (tb.has_length_m()) t.length_m = tb.length_m();
+    if (tb.has_width_m()) t.width_m = tb.width_m();
+    if (tb.has_height_m()) t.top_above_floor_m = tb.height_m();
+    if (tb.has_distance_m()) t.near_edge_distance_m = tb.distance_m();
+  }
+  return t;
+}
+
 DhChain::DhChain(const proto::ArmParams& p) {
   const Eigen::Quaterniond q_base(p.base_qw(), p.base_qx(), p.base_qy(), p.base_qz());
   X_W0_ = Eigen::Isometry3d::Identity();

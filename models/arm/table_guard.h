@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "arm.pb.h"
+#include "scenario.pb.h"
 
 namespace ttsim::arm {
 
@@ -38,6 +39,10 @@ struct TableBox {
   }
   Eigen::Vector3d size_m() const { return {width_m, length_m, thickness_m}; }
 };
+
+/// The table of a scenario's world (scenario.proto World: table sizes, distance, base height).
+/// Unset fields keep TableBox's defaults (the scenario's defaults layer normally sets them).
+TableBox tableBoxFromWorld(const proto::World& world);
 
 /// The arm's link frames from its DH table (libbarrett convention, as WamPlant's bodies),
 /// for the guard's look-ahead checks: ~20x cheaper than realizing a Simbody scratch state.

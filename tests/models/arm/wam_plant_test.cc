@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "models/arm/arm_params.h"
@@ -122,6 +123,34 @@ TEST(WamPlant, GravityCompensationHoldsTheArmWithin1e6RadFor2s) {
   plant.setTorque(Vector7d::Zero());
   for (int k = 0; k < 50; ++k) plant.stepPeriod();
   EXPECT_GT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-2);
+}
+
+TEST(TableGuard, TableFromTheScenarioWorldAndExactDistances) {
+  proto::World w;
+  w.set_base_height_m(1.67);
+  w.mutable_table()->set_distance_m(0.3);
+  w.mutable_table()->set_height_m(0.76);
+  const TableBox t = tableBoxFromWorld(w);
+  EXPECT_NEAR(t.topZ_W_m(), -0.91, 1e-12);
+  EXPECT_NEAR(t.center_W_m().y(), -(0.3 + 1.37), 1e-12);
+  const TableGuard guard(wam7wParams(), t);
+  const WamPlant plant(wam7wParams());
+  // Straight down, the racket hangs behind and below the table, its blade in the y-z plane:
+  // the nearest table point is the bottom of the near edge, (y, z) = (−0.3, top − thickness),
+  // and the blade's nearest point lies 8 cm from its centre towards it.
+  std::array<Eigen::Isometry3d, 8> X;
+  plant.linkFrames(Vector7d::Zero(), X);
+  const RacketState r = plant.racketState(Vector7d::Zero(), Vector7d::Zero());
+  ASSERT_NEAR(std::abs(r.n_W.x()), 1.0, 1e-12);
+  const double dy = -t.near_edge_distance_m - r.p_W_m.y();
+  const double dz = (t.topZ_W_m() - t.thickness_m) - r.p_W_m.z();
+  const auto all = guard.allDistances(X);
+  const int racket = guard.geometryCount() - 1;
+  EXPECT_EQ(guard.geometryName(racket), "racket");
+  EXPECT_NEAR(all[racket], std::hypot(dy, dz) - 0.08, 1e-6);  // GJK accuracy (engine.md §2.3)
+  // The broad phase never reports more than the exact distance.
+  const TableDistance d = guard.minDistance(X, 0.0);
+  EXPECT_LE(d.distance_m, *std::min_element(all.begin(), all.end()) + 1e-9);
 }
 
 TEST(WamPlant, FixedStepMustDivideThePeriod) {
