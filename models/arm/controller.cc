@@ -1,13 +1,22 @@
 #include "models/arm/controller.h"
 
+#include <cmath>
+#include <stdexcept>
+
 #include "models/arm/arm_params.h"
 #include "models/arm/wam_plant.h"
 
 namespace ttsim::arm {
 
-ComputedTorqueController::ComputedTorqueController(const proto::ArmParams& p, FeedForwardAt ff)
-    : ff_(ff) {
+ComputedTorqueController::ComputedTorqueController(const proto::ArmParams& p, FeedForwardAt ff,
+                                                   double eps)
+    : ff_(ff), fric_eps_(eps) {
+  if (!(eps >= 0.0)) {
+    throw std::invalid_argument("ComputedTorqueController: friction_smoothing_radps must be >= 0");
+  }
   for (int i = 0; i < kDof; ++i) {
+    fric_b_[i] = eps > 0.0 ? p.joint(i).viscous_friction_nms_per_rad() : 0.0;
+    fric_c_[i] = eps > 0.0 ? p.joint(i).coulomb_friction_nm() : 0.0;
     kp_[i] = p.joint(i).kp_nm_per_rad();
     kd_[i] = p.joint(i).kd_nms_per_rad();
     torque_max_[i] = p.joint(i).torque_max_nm();
@@ -37,6 +46,10 @@ bool ComputedTorqueController::compute(const WamPlant& model, const Vector7d& q,
     model.inverseDynamicsAtState(qdd_d, tau_ff);
   } else {
     model.inverseDynamics(q_d, qd_d, qdd_d, tau_ff);
+  }
+  if (fric_eps_ > 0.0) {
+    const Vector7d& v = ff_ == FeedForwardAt::kMeasuredState ? qd : qd_d;
+    for (int i = 0; i < kDof; ++i) tau_ff[i] += fric_b_[i] * v[i] + fric_c_[i] * std::tanh(v[i] / fric_eps_);
   }
   return feedback(tau_ff, q, qd, q_d, qd_d, tau);
 }

@@ -2,7 +2,7 @@
 // PD), per-joint torque saturation. The torque it returns is held for one control period
 // (zero-order hold) by the plant.
 //
-//   τ = ID(q_d, q̇_d, q̈_d) + Kp (q_d − q) + Kd (q̇_d − q̇),   τ_i ← clamp(τ_i, −τmax_i, τmax_i)
+//   τ = ID(q, q̇, q̈_d) [+ τ_friction] + Kp (q_d − q) + Kd (q̇_d − q̇),  τ_i ← clamp(τ_i, ±τmax_i)
 //
 // The inverse dynamics is evaluated at the measured state (q, q̇) by default — textbook
 // computed torque, and the cheapest: it shares the plant's realization with its next step —
@@ -28,8 +28,11 @@ enum class FeedForwardAt : std::uint8_t {
 class ComputedTorqueController {
  public:
   /// Gains and torque limits from validated parameters.
+  /// With `friction_smoothing_radps` > 0 the feed-forward also cancels the parameters' joint
+  /// friction, b q̇ + c tanh(q̇ / ε), at the feed-forward's velocity (WamPlant's law).
   explicit ComputedTorqueController(const proto::ArmParams& params,
-                                    FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState);
+                                    FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState,
+                                    double friction_smoothing_radps = 0.0);
   FeedForwardAt feedForwardAt() const { return ff_; }
 
   /// The saturated torque for one tick into `torque_Nm`; returns true if any joint was
@@ -53,6 +56,8 @@ class ComputedTorqueController {
  private:
   Vector7d kp_, kd_, torque_max_;
   FeedForwardAt ff_;
+  Vector7d fric_b_, fric_c_;
+  double fric_eps_;
 };
 
 }  // namespace ttsim::arm

@@ -43,6 +43,9 @@ struct SimArmConfig {
   proto::ArmParams params;
   PlantOptions plant;
   FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState;
+  /// Cancel the parameters' joint friction in the feed-forward (with plant.friction on, the
+  /// controller then knows the friction exactly; off, the PD alone fights it).
+  bool compensate_friction = false;
   TableBox table;
   bool table_guard = true;
   /// Also check the desired configuration this far ahead in a tracked trajectory [s].

@@ -122,6 +122,28 @@ TEST(SimulatedArm, EveryIntegratorTracksTheStrokeWithinTheSameBound) {
   }
 }
 
+// Joint friction in the plant (viscous, fancy_gym's damping): uncompensated, the PD alone
+// fights up to ~1.98 N·m s/rad · q̇ and the error grows; compensated in the feed-forward, the
+// stroke is tracked within the frictionless bound.
+TEST(SimulatedArm, FrictionOptionIsFeltAndCanBeCompensated) {
+  SimArmConfig raw = SimArmConfig::defaults(), comp = SimArmConfig::defaults();
+  raw.plant.friction = comp.plant.friction = true;
+  comp.compensate_friction = true;
+  SimulatedArm a("raw", raw), b("comp", comp);
+  const auto stroke = Stroke::make();
+  Tracking t[2];
+  int i = 0;
+  for (SimulatedArm* arm : {&a, &b}) {
+    arm->resetTrial(restQ());
+    arm->controlTick();
+    ASSERT_TRUE(arm->commandTrajectory(stroke, Stroke::hit_s()));
+    t[i++] = track(*arm, *stroke, 300, Stroke::hit_s());
+  }
+  EXPECT_GT(t[0].max_joint_error_rad, 2.0 * kMaxJointError_rad);
+  EXPECT_LT(t[1].max_joint_error_rad, kMaxJointError_rad);
+  EXPECT_LT(t[1].racket_error_at_hit_m, kRacketErrorAtHit_m);
+}
+
 // The direct semi-explicit Euler stepper is Simbody's SemiExplicitEulerIntegrator at a fixed
 // 2 ms step, written without the Integrator object: same trajectory to roundoff.
 TEST(SimulatedArm, DirectSemiExplicitEulerEqualsSimbodysIntegrator) {
