@@ -89,6 +89,17 @@ struct WamPlant::Impl {
                                     " must divide the control period " + std::to_string(period));
       }
     }
+    // Explicit friction is unstable at the 2 ms step: the wrist's effective inertia is so
+    // small (no reflected rotor inertia in the model) that h·b/M > 2 for its viscous
+    // friction (measured: the wrist diverges within 0.3 s of a stroke). Friction therefore
+    // needs an error-controlled integrator.
+    if (o.friction && (o.integrator == IntegratorKind::kSemiExplicitEuler ||
+                       o.integrator == IntegratorKind::kSemiExplicitEulerDirect)) {
+      throw std::invalid_argument(
+          std::string("WamPlant: the friction option needs an error-controlled integrator "
+                      "(RungeKuttaMerson, RungeKutta3, ...), got ") +
+          integratorName(o.integrator));
+    }
     if (o.friction && !(o.friction_smoothing_radps > 0.0)) {
       throw std::invalid_argument("WamPlant: friction_smoothing_radps must be > 0");
     }

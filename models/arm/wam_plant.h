@@ -50,7 +50,9 @@ struct PlantOptions {
   IntegratorKind integrator = IntegratorKind::kSemiExplicitEulerDirect;
   double accuracy = 1e-3;        ///< for the error-controlled integrators
   double fixed_step_s = 0.002;   ///< SemiExplicitEuler(Direct)'s step; must divide the period
-  bool friction = false;         ///< joint friction from the parameters
+  /// Joint friction from the parameters. Needs an error-controlled integrator: explicit
+  /// Euler at 2 ms is unstable with it (the wrist's h·b/M > 2).
+  bool friction = false;
   double friction_smoothing_radps = 0.01;  ///< ε of the Coulomb tanh
 };
 
@@ -64,7 +66,8 @@ struct PlantStats {
 
 class WamPlant {
  public:
-  /// @throws std::invalid_argument on a bad option (fixed step not dividing the period).
+  /// @throws std::invalid_argument on a bad option (fixed step not dividing the period,
+  ///         friction with a fixed-step explicit integrator).
   /// `params` must be validated (arm_params.h).
   WamPlant(const proto::ArmParams& params, const PlantOptions& options = {});
   ~WamPlant();

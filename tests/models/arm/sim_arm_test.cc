@@ -122,12 +122,14 @@ TEST(SimulatedArm, EveryIntegratorTracksTheStrokeWithinTheSameBound) {
   }
 }
 
-// Joint friction in the plant (viscous, fancy_gym's damping): uncompensated, the PD alone
-// fights up to ~1.98 N·m s/rad · q̇ and the error grows; compensated in the feed-forward, the
-// stroke is tracked within the frictionless bound.
+// Joint friction in the plant (viscous, fancy_gym's damping; RK-Merson, as friction needs):
+// uncompensated, the PD alone fights up to ~1.98 N·m s/rad · q̇ and the error grows (measured
+// 17 mrad on the base joint); compensated in the feed-forward, the stroke is tracked within
+// the frictionless bound.
 TEST(SimulatedArm, FrictionOptionIsFeltAndCanBeCompensated) {
   SimArmConfig raw = SimArmConfig::defaults(), comp = SimArmConfig::defaults();
   raw.plant.friction = comp.plant.friction = true;
+  raw.plant.integrator = comp.plant.integrator = IntegratorKind::kRungeKuttaMerson;
   comp.compensate_friction = true;
   SimulatedArm a("raw", raw), b("comp", comp);
   const auto stroke = Stroke::make();

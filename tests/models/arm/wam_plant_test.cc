@@ -162,7 +162,11 @@ TEST(WamPlant, FixedStepMustDivideThePeriod) {
 TEST(WamPlant, FrictionOptionDampsAFreeSwing) {
   PlantOptions o;
   o.friction = true;
-  WamPlant with(wam7wParams(), o), without(wam7wParams());
+  EXPECT_THROW(WamPlant(wam7wParams(), o), std::invalid_argument);  // explicit Euler: unstable
+  o.integrator = IntegratorKind::kRungeKuttaMerson;
+  PlantOptions o0 = o;
+  o0.friction = false;
+  WamPlant with(wam7wParams(), o), without(wam7wParams(), o0);
   Vector7d qd = Vector7d::Zero();
   qd[0] = 2.0;  // spin the base yaw: gravity does not act on it
   Vector7d q = restQ();
