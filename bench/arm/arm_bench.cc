@@ -115,13 +115,15 @@ const Baselines& baselines() {
 }
 
 void run(benchmark::State& state, IntegratorKind kind, double accuracy, double fixed_step,
-         bool command, bool skip) {
+         bool command, bool skip, bool friction = false) {
   const Baselines& base = baselines();
   SimArmConfig c = SimArmConfig::defaults();
   c.plant.integrator = kind;
   c.plant.accuracy = accuracy;
   c.plant.fixed_step_s = fixed_step;
   c.skip_at_rest = skip;
+  c.plant.friction = friction;
+  c.compensate_friction = friction;
   SimulatedArm arm("arm", c);
   const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(c.params));
   const auto traj = stroke();
@@ -165,6 +167,15 @@ TTSIM_ARM_BENCH(BM_Stroke1s_RungeKuttaMerson_acc1e3, kRungeKuttaMerson, 1e-3, 0.
 TTSIM_ARM_BENCH(BM_Stroke1s_RungeKuttaMerson_acc1e5, kRungeKuttaMerson, 1e-5, 0.002, true, true);
 TTSIM_ARM_BENCH(BM_Stroke1s_RungeKuttaFeldberg_acc1e3, kRungeKuttaFeldberg, 1e-3, 0.002, true, true);
 TTSIM_ARM_BENCH(BM_Stroke1s_Verlet_acc1e3, kVerlet, 1e-3, 0.002, true, true);
+// With joint friction (compensated in the feed-forward).
+void BM_Stroke1s_Friction_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
+  run(s, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true);
+}
+BENCHMARK(BM_Stroke1s_Friction_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+void BM_Stroke1s_Friction_RungeKuttaMerson_acc1e3(benchmark::State& s) {
+  run(s, IntegratorKind::kRungeKuttaMerson, 1e-3, 0.002, true, true, true);
+}
+BENCHMARK(BM_Stroke1s_Friction_RungeKuttaMerson_acc1e3)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 // 1 s holding the rest posture: skipped while provably at rest, and integrated.
 TTSIM_ARM_BENCH(BM_Rest1s_SemiExplicitEulerDirect_2ms_skip, kSemiExplicitEulerDirect, 0, 0.002, false, true);
 TTSIM_ARM_BENCH(BM_Rest1s_SemiExplicitEulerDirect_2ms_noskip, kSemiExplicitEulerDirect, 0, 0.002, false, false);

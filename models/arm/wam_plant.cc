@@ -1,5 +1,7 @@
 #include "models/arm/wam_plant.h"
 
+#include <Eigen/LU>
+
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -93,11 +95,11 @@ struct WamPlant::Impl {
     // small (no reflected rotor inertia in the model) that h·b/M > 2 for its viscous
     // friction (measured: the wrist diverges within 0.3 s of a stroke). Friction therefore
     // needs an error-controlled integrator.
-    if (o.friction && (o.integrator == IntegratorKind::kSemiExplicitEuler ||
-                       o.integrator == IntegratorKind::kSemiExplicitEulerDirect)) {
+    // kSemiExplicitEulerDirect treats the viscous part implicitly (see directPeriod).
+    if (o.friction && o.integrator == IntegratorKind::kSemiExplicitEuler) {
       throw std::invalid_argument(
           std::string("WamPlant: the friction option needs an error-controlled integrator "
-                      "(RungeKuttaMerson, RungeKutta3, ...), got ") +
+                      "(RungeKuttaMerson, RungeKutta3, ...) or SemiExplicitEulerDirect, got ") +
           integratorName(o.integrator));
     }
     if (o.friction && !(o.friction_smoothing_radps > 0.0)) {
@@ -158,7 +160,7 @@ struct WamPlant::Impl {
       fric_b[i] = p.joint(i).viscous_friction_nms_per_rad();
       fric_c[i] = p.joint(i).coulomb_friction_nm();
     }
-    if (o.friction) {
+    if (o.friction && o.integrator != IntegratorKind::kSemiExplicitEulerDirect) {
       SimTK::Force::Custom(forces, new FrictionForce(pins, fric_b, fric_c, o.friction_smoothing_radps));
     }
     sys.realizeTopology();
@@ -168,6 +170,7 @@ struct WamPlant::Impl {
     udot.resize(kDof);
     residual.resize(kDof);
     mob.resize(kDof);
+    minv_col.resize(kDof);
     A_GB.resize(matter.getNumBodies());
     makeIntegrator();
   }
@@ -217,15 +220,39 @@ struct WamPlant::Impl {
   // instantiated in our objects, interpose over the library's own and are not ABI-compatible
   // with the Debian build (a segfault in realizeTopology). The State's time is not advanced:
   // nothing in this system depends on time (the plant keeps its own clock, n).
+  //
+  // With friction, the viscous part is implicit (the Force subsystem then carries none):
+  //   (I + h M⁻¹ B) u₁ = u₀ + h M⁻¹ (F(q₀, u₀) − c tanh(u₀/ε)),   q₁ = q₀ + h u₁,
+  // B = diag(b), so the step is stable for any h·b/M; the Coulomb part stays explicit.
   void directPeriod() {
     const int nsub = static_cast<int>(std::lround(period / opt.fixed_step_s));
     const double h = period / nsub;
     for (int j = 0; j < nsub; ++j) {
+      if (opt.friction) {
+        for (int i = 0; i < kDof; ++i) {
+          const double u0 = pins[i].getOneU(dstate, SimTK::MobilizerUIndex(0));
+          mob[i] = tau_vec[i] - fric_c[i] * std::tanh(u0 / opt.friction_smoothing_radps);
+        }
+        discrete.setAllMobilityForces(dstate, mob);
+      }
       sys.realize(dstate, Stage::Acceleration);
       ++direct_realizations;
       for (int i = 0; i < kDof; ++i) {
         udot[i] = pins[i].getOneUDot(dstate, SimTK::MobilizerUIndex(0));
         residual[i] = pins[i].getOneU(dstate, SimTK::MobilizerUIndex(0)) + h * udot[i];
+      }
+      if (opt.friction) {
+        Eigen::Matrix<double, kDof, kDof> A;
+        for (int c = 0; c < kDof; ++c) {
+          mob = 0.0;
+          mob[c] = h * fric_b[c];
+          matter.multiplyByMInv(dstate, mob, minv_col);
+          for (int r = 0; r < kDof; ++r) A(r, c) = (r == c ? 1.0 : 0.0) + minv_col[r];
+        }
+        Vector7d rhs;
+        for (int i = 0; i < kDof; ++i) rhs[i] = residual[i];
+        const Vector7d u1 = A.partialPivLu().solve(rhs);
+        for (int i = 0; i < kDof; ++i) residual[i] = u1[i];
       }
       for (int i = 0; i < kDof; ++i) {
         // Pin joints: q̇ = u, with the new u (semi-explicit).
@@ -258,7 +285,7 @@ struct WamPlant::Impl {
   double total_mass = 0.0;
   std::unique_ptr<SimTK::Integrator> integ;
   mutable SimTK::State scratch;
-  mutable SimTK::Vector udot, residual, mob;
+  mutable SimTK::Vector udot, residual, mob, minv_col;
   mutable SimTK::Vector_<SimTK::SpatialVec> A_GB;
   SimTK::Vector tau_vec;
   Vector7d q = Vector7d::Zero(), qd = Vector7d::Zero(), tau = Vector7d::Zero();

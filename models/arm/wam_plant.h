@@ -50,8 +50,9 @@ struct PlantOptions {
   IntegratorKind integrator = IntegratorKind::kSemiExplicitEulerDirect;
   double accuracy = 1e-3;        ///< for the error-controlled integrators
   double fixed_step_s = 0.002;   ///< SemiExplicitEuler(Direct)'s step; must divide the period
-  /// Joint friction from the parameters. Needs an error-controlled integrator: explicit
-  /// Euler at 2 ms is unstable with it (the wrist's h·b/M > 2).
+  /// Joint friction from the parameters. Not with kSemiExplicitEuler: explicit friction at
+  /// 2 ms is unstable (the wrist's h·b/M > 2); kSemiExplicitEulerDirect makes its viscous
+  /// part implicit, the error-controlled integrators resolve it.
   bool friction = false;
   double friction_smoothing_radps = 0.01;  ///< ε of the Coulomb tanh
 };
@@ -67,7 +68,7 @@ struct PlantStats {
 class WamPlant {
  public:
   /// @throws std::invalid_argument on a bad option (fixed step not dividing the period,
-  ///         friction with a fixed-step explicit integrator).
+  ///         friction with kSemiExplicitEuler).
   /// `params` must be validated (arm_params.h).
   WamPlant(const proto::ArmParams& params, const PlantOptions& options = {});
   ~WamPlant();

@@ -146,6 +146,33 @@ TEST(SimulatedArm, FrictionOptionIsFeltAndCanBeCompensated) {
   EXPECT_LT(t[1].racket_error_at_hit_m, kRacketErrorAtHit_m);
 }
 
+// The direct stepper's implicit viscous friction follows RK-Merson's (which resolves the
+// explicit friction force) along the uncompensated stroke, where explicit Euler diverged.
+TEST(SimulatedArm, DirectStepperHandlesFrictionStably) {
+  SimArmConfig direct = SimArmConfig::defaults(), rkm = SimArmConfig::defaults();
+  direct.plant.friction = rkm.plant.friction = true;
+  rkm.plant.integrator = IntegratorKind::kRungeKuttaMerson;
+  direct.table_guard = rkm.table_guard = false;
+  SimulatedArm a("direct", direct), b("rkm", rkm);
+  const auto stroke = Stroke::make();
+  double worst = 0.0, max_speed = 0.0;
+  for (SimulatedArm* arm : {&a, &b}) {
+    arm->resetTrial(restQ());
+    arm->controlTick();
+    ASSERT_TRUE(arm->commandTrajectory(stroke, Stroke::hit_s()));
+  }
+  for (int k = 0; k < 500; ++k) {
+    for (SimulatedArm* arm : {&a, &b}) {
+      arm->advancePeriod();
+      arm->controlTick();
+    }
+    worst = std::max(worst, (a.state().q_rad - b.state().q_rad).cwiseAbs().maxCoeff());
+    max_speed = std::max(max_speed, a.state().qd_radps.cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_LT(max_speed, 10.0);  // explicit Euler reached > 100 rad/s in the wrist here
+}
+
 // The direct semi-explicit Euler stepper is Simbody's SemiExplicitEulerIntegrator at a fixed
 // 2 ms step, written without the Integrator object: same trajectory to roundoff.
 TEST(SimulatedArm, DirectSemiExplicitEulerEqualsSimbodysIntegrator) {

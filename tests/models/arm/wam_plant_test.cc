@@ -162,6 +162,7 @@ TEST(WamPlant, FixedStepMustDivideThePeriod) {
 TEST(WamPlant, FrictionOptionDampsAFreeSwing) {
   PlantOptions o;
   o.friction = true;
+  o.integrator = IntegratorKind::kSemiExplicitEuler;
   EXPECT_THROW(WamPlant(wam7wParams(), o), std::invalid_argument);  // explicit Euler: unstable
   o.integrator = IntegratorKind::kRungeKuttaMerson;
   PlantOptions o0 = o;
