@@ -139,7 +139,8 @@ void SimulatedArm::onTrialStart(EngineContext& ctx) {
                        });
 }
 
-void SimulatedArm::onTrialEnd(EngineContext& ctx, proto::TrialRecord&) {
+void SimulatedArm::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
+  for (const auto& s : stops_) *record.add_arm_stop() = toProto(s);
   ctx.reportMetric("stops", static_cast<double>(stops_.size()));
   ctx.reportMetric("first_stop_reason",
                    stops_.empty() ? 0.0 : static_cast<double>(stops_.front().reason));

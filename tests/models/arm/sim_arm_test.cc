@@ -493,6 +493,10 @@ TEST(SimulatedArm, FollowsSetpointsFromTheCommandTopic) {
   bool found = false;
   for (const auto& m : record.metric()) found |= m.name() == "arm.stops" && m.value() == 1.0;
   EXPECT_TRUE(found);
+  // The stop reaches the trial record with its reason and text.
+  ASSERT_EQ(record.arm_stop_size(), 1);
+  EXPECT_EQ(record.arm_stop(0).reason(), proto::ARM_STOP_BAD_COMMAND);
+  EXPECT_EQ(record.arm_stop(0).text(), p.text());
 }
 
 }  // namespace
