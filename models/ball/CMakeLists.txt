@@ -5,7 +5,9 @@ add_library(ttsim_ball STATIC
   contact.cc
   racket.cc
   ccd_audit.cc
-  ball_model.cc)
+  ball_model.cc
+  serve.cc
+  camera.cc)
 target_include_directories(ttsim_ball PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ttsim_ball PUBLIC ttsim_engine ttsim_proto Eigen3::Eigen
                       PRIVATE SUNDIALS::cvode fcl)

@@ -256,6 +256,13 @@ BallState BallModel::stateAt(double t_s) const {
   return fromArray(N_VGetArrayPointer(nv(ytmp_)));
 }
 
+double BallModel::interpolationStart() const {
+  if (!flying_) return t_reset_s_;
+  sunrealtype hu = 0.0;
+  CVodeGetLastStep(cvode_, &hu);
+  return std::max(t_reset_s_, t_n_s_ - hu);
+}
+
 void BallModel::auditStep(double ta, double tb, std::uint32_t root_bit) {
   if (!params_.ccd_audit || !(tb > ta)) return;
   AuditStep s;

@@ -116,6 +116,11 @@ class BallModel final : public ContinuousModel {
   /// Time [s] of the last reset (launch, contact) and the integrator's own time.
   double resetTime() const { return t_reset_s_; }
   double integratorTime() const { return t_n_s_; }
+  /// Earliest time stateAt() accepts now: the start of the integrator's last step (or the
+  /// last reset, whichever is later).
+  double interpolationStart() const;
+  /// Latest time stateAt() accepts now: the integrator's time, or a held event's time.
+  double interpolationEnd() const { return held_ ? held_->t_s : t_n_s_; }
 
   const TableGeometry& table() const { return table_; }
   const BallParams& params() const { return params_; }
