@@ -19,9 +19,14 @@
 // with a table/floor that leaves less than `rest_speed` along the normal puts the ball at
 // rest (frozen), which bounds the number of bounces (no Zeno).
 //
+// No contact hides inside a step: CVODE sees a guard's sign only at step ends, so near the
+// table, the net and the racket each step is cut to move the ball at most (gap + 0.4 mm)
+// relative to it; a missed graze is then shallower than ~1e-6 m. Every step is audited with
+// FCL (ccd_audit.h); a disagreement throws CcdAuditError.
+//
 // Determinism (reference/engine.md §0.3, §2.1): CVODE runs in CV_ONE_STEP mode with a fixed
-// initial step; its steps end only where the physics says (error control, a reset, or the
-// racket's horizon), never at the engine's frontier. The integrator may therefore be ahead
+// initial step; its steps end only where the physics says (error control, a reset, the
+// proximity cut above, or the racket's horizon), never at the engine's frontier. The integrator may therefore be ahead
 // of the engine's time; a root it found beyond the frontier is held until the frontier
 // reaches it. stateAt() interpolates inside the last step with CVodeGetDky and never moves
 // the integrator, so cameras and recorders cannot change a bit of the physics.
@@ -64,8 +69,7 @@ struct ContactRecord {
 /// Codes of numeric trouble met inside a step (never thrown; counted, with a recovery).
 enum class BallWarning : int {
   kIntegratorFailure = 0,   ///< CVode returned an error: the ball is frozen where it is
-  kRacketHorizon = 1,       ///< racket horizon behind the ball: stepped without the racket
-  kCount = 2,
+  kCount = 1,
 };
 
 /// Resolved parameters (config defaults applied, restitution derived), fixed at construction.
@@ -92,7 +96,9 @@ class BallModel final : public ContinuousModel {
   explicit BallModel(const proto::BallModelConfig& config, std::string name = "ball");
   ~BallModel() override;
 
-  /// Attach (or detach with nullptr) the racket. Not owned; must outlive its use.
+  /// Attach (or detach with nullptr) the racket. Not owned; must outlive its use. The
+  /// racket's source must be advanced before the ball (declared earlier in the engine):
+  /// advanceTo throws std::logic_error if the racket's horizon is not ahead of the ball.
   void setRacket(const RacketSource* racket) { racket_ = racket; }
 
   /// Put a ball in flight at `t_s` from `p_W` [m] with velocity `v_W` [m/s] and spin `w_W`
@@ -140,8 +146,7 @@ class BallModel final : public ContinuousModel {
   void onStateEvent(EngineContext& ctx, const Advance& event) override;
   void hashState(Sha256& h) const override;
 
-  /// Applies a held contact and returns its record; used by advanceTo. Exposed for tests of
-  /// the contact law through the model's geometry.
+  /// The surface of root function `guard` (0..4, see the theory block).
   static proto::Surface surfaceOfGuard(int guard);
 
   // CVODE callbacks (public for the C trampolines; not part of the API).

@@ -3,12 +3,14 @@
 // 37, 60 and 1000 Hz, and with and without a recorder.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <vector>
 
 #include "engine/simulation.h"
 #include "models/ball/ball_model.h"
+#include "models/ball/camera.h"
 
 namespace ttsim::ball {
 namespace {
@@ -63,10 +65,30 @@ class Recorder : public Sampler {
   std::vector<proto::BallContact> contacts_;
 };
 
+// Receives the camera system's delayed frames.
+class FrameSink : public Component {
+ public:
+  FrameSink() : Component("agent") {}
+  void declare(Wiring& w) override {
+    w.subscribe<proto::CameraFrame>("camera/ball", 0,
+                                    [this](EngineContext& ctx, const proto::CameraFrame& f) {
+                                      ++frames_;
+                                      if (f.valid()) ++valid_;
+                                      // Delivered exactly one latency after the exposure.
+                                      max_delay_err_ = std::max(max_delay_err_,
+                                          std::abs(ctx.nowSeconds() - f.t_s() - 0.015));
+                                    });
+  }
+  std::uint64_t frames_ = 0, valid_ = 0;
+  double max_delay_err_ = 0.0;
+};
+
 struct RunResult {
   std::vector<ContactRecord> contacts;
   long steps = 0;
   std::size_t samples = 0;
+  std::uint64_t frames = 0, valid_frames = 0;
+  double max_delay_err = 0.0;
   std::vector<proto::BallContact> recorded;
 };
 
@@ -79,7 +101,15 @@ RunResult run(std::uint64_t camera_hz, bool with_recorder) {
   sim.add(std::make_unique<TestLauncher>(ball));
   Sampler* cam = nullptr;
   Recorder* rec = nullptr;
-  if (camera_hz > 0) cam = &sim.add(std::make_unique<Sampler>("camera", ball, camera_hz, Phase::kSense));
+  FrameSink* sink = nullptr;
+  if (camera_hz > 0) {
+    // The real camera system at this rate (noise, dropouts, latency), and a plain sampler.
+    proto::CameraSystemConfig cc = CameraRig::defaultConfig(ball.table());
+    cc.set_rate_hz(static_cast<std::uint32_t>(camera_hz));
+    sim.add(std::make_unique<CameraSystem>(cc, ball));
+    sink = &sim.add(std::make_unique<FrameSink>());
+    cam = &sim.add(std::make_unique<Sampler>("sampler", ball, camera_hz + 7, Phase::kSense));
+  }
   if (with_recorder) rec = &sim.add(std::make_unique<Recorder>(ball));
   sim.assemble();
   proto::TrialRecord record;
@@ -88,6 +118,11 @@ RunResult run(std::uint64_t camera_hz, bool with_recorder) {
   r.contacts = ball.contacts();
   r.steps = ball.integratorSteps();
   if (cam) r.samples = cam->samples_.size();
+  if (sink) {
+    r.frames = sink->frames_;
+    r.valid_frames = sink->valid_;
+    r.max_delay_err = sink->max_delay_err_;
+  }
   if (rec) r.recorded = rec->contacts_;
   return r;
 }
@@ -108,6 +143,8 @@ TEST(ObservationInvariance, BounceTimesAndStatesBitIdenticalAcrossObservers) {
       const RunResult r = run(hz, recorder);
       SCOPED_TRACE(::testing::Message() << hz << " Hz, recorder " << recorder);
       EXPECT_GT(r.samples, 0u);
+      EXPECT_GT(r.valid_frames, 0u);
+      EXPECT_LT(r.max_delay_err, 1e-9);
       EXPECT_EQ(r.steps, base.steps);
       ASSERT_EQ(r.contacts.size(), base.contacts.size());
       for (std::size_t i = 0; i < r.contacts.size(); ++i) {

@@ -118,3 +118,36 @@ TEST(CcdAudit, DisagreementsFailLoudly) {
 
 }  // namespace
 }  // namespace ttsim::ball
+
+namespace ttsim::ball {
+namespace {
+
+// Optional friction on the racket: an oblique hit on a still racket gives the ball spin and
+// takes tangential speed; without friction only the normal component changes (optimpoly).
+TEST(RacketContact, FrictionTransfersSpinAsAnOption) {
+  for (double mu : {0.0, 0.3}) {
+    proto::BallModelConfig c = testing::dragFreeConfig();
+    c.mutable_contact()->set_racket_friction(mu);
+    BallModel ball(c);
+    const TableGeometry& t = ball.table();
+    const Eigen::Vector3d centre(0.0, t.y_near_m + 0.3, t.z_top_m + 0.5);
+    ScriptedRacket racket(0.0, centre, Eigen::Vector3d(0, -1, 0), Eigen::Vector3d::Zero());
+    ball.setRacket(&racket);
+    ball.launch(0.0, centre + Eigen::Vector3d(-0.1, -0.3, 0.0), Eigen::Vector3d(1.0, 4.0, 0.0));
+    Advance a;
+    ASSERT_TRUE(testing::runToContact(ball, 1.0, &a));
+    const ContactRecord& cr = ball.contacts().back();
+    ASSERT_EQ(cr.surface, proto::RACKET);
+    EXPECT_NEAR(cr.v_out_W.y(), -ball.params().racket.restitution * cr.v_in_W.y(), 1e-9);
+    if (mu == 0.0) {
+      EXPECT_EQ(cr.w_out_W, cr.w_in_W);
+      EXPECT_EQ(cr.v_out_W.x(), cr.v_in_W.x());
+    } else {
+      EXPECT_GT(cr.w_out_W.norm(), 1.0);
+      EXPECT_LT(cr.v_out_W.x(), cr.v_in_W.x());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ttsim::ball
