@@ -52,12 +52,11 @@ template <class Visit>
 bool flyToY(const BallParams& b, Vec9& y, double y_target, double h, double max_time, double& t,
             Visit&& visit) {
   t = 0.0;
-  const double dir = h > 0 ? 1.0 : -1.0;
   while (std::abs(t) < max_time) {
     const Vec9 next = rk4(b, y, h);
     const double f0 = y[1] - y_target, f1 = next[1] - y_target;
     if ((f0 < 0.0) != (f1 < 0.0) || f1 == 0.0) {
-      // Secant on the step length, twice.
+      // Safeguarded Newton on the step length (3 iterations).
       double lo = 0.0, hi = h;
       double s = h * f0 / (f0 - f1);
       for (int it = 0; it < 3; ++it) {
@@ -75,7 +74,6 @@ bool flyToY(const BallParams& b, Vec9& y, double y_target, double h, double max_
     y = next;
     t += h;
     visit(y);
-    (void)dir;
   }
   return false;
 }
@@ -181,12 +179,11 @@ Serve sampleServe(const proto::ServeConfig& c, const BallParams& b, const TableG
         Vec9 y;
         y << bounce, vp, w_plus;
         apex_out = bounce.z();
-        bool rebounce = false;
+        second_bounce = false;   // of the last evaluated v⁺, i.e. the solution
         const bool reached = flyToY(b, y, c.hit_plane_y_m(), kDt, 3.0, t_out, [&](const Vec9& s) {
           apex_out = std::max(apex_out, s[2]);
-          if (s[1] <= table.y_near_m + r && s[2] < z_contact) rebounce = true;
+          if (s[1] <= table.y_near_m + r && s[2] < z_contact) second_bounce = true;
         });
-        if (rebounce) second_bounce = true;
         if (!reached) return Eigen::Vector3d(Eigen::Vector3d::Constant(1e9));
         return Eigen::Vector3d(y.segment<3>(3) - v_hit);
       };
@@ -229,29 +226,20 @@ Serve sampleServe(const proto::ServeConfig& c, const BallParams& b, const TableG
     }
     if (!ok) continue;
     if (v_plus.z() < c.min_rise_speed_mps()) continue;
-    second_bounce = false;
-    {
-      double t_chk = 0.0, a_chk = 0.0;
-      Vec9 y;
-      y << bounce, v_plus, w_plus;
-      flyToY(b, y, c.hit_plane_y_m(), kDt, 3.0, t_chk, [&](const Vec9& st) {
-        if (st[1] <= table.y_near_m + r && st[2] < z_contact) second_bounce = true;
-        a_chk = std::max(a_chk, st[2]);
-      });
-    }
+    // The ball must not come down on the table again before the plane.
     if (second_bounce) continue;
     if (apex - table.z_top_m - r > c.max_apex_m()) continue;
 
     // Backwards from the bounce to the exit plane: clear the net, stay above the table.
     Vec9 y;
     y << bounce, v_minus, w_minus;
-    bool plausible = true, table_hit = false;
+    bool plausible = true;
     double prev_y = bounce.y();
     double t_back = 0.0;
     const bool reached = flyToY(b, y, c.exit_plane_y_m(), -kDt, 3.0, t_back, [&](const Vec9& s) {
       const bool over_table = std::abs(s[0]) <= 0.5 * table.width_m + r &&
                               s[1] >= table.y_far_m - r && s[1] <= table.y_near_m + r;
-      if (over_table && s[2] < z_contact) { plausible = false; table_hit = true; }
+      if (over_table && s[2] < z_contact) plausible = false;
       if (prev_y >= table.y_net_m && s[1] < table.y_net_m &&
           s[2] < table.net.hi.z() + r + c.net_clearance_m()) {
         plausible = false;

@@ -1,0 +1,52 @@
+#include "plugins/estimation/ball_estimator.h"
+
+#include <google/protobuf/text_format.h>
+
+#include <stdexcept>
+
+namespace ttsim::estimation {
+
+BallEstimator::BallEstimator(const proto::BallEstimatorConfig& config, std::string name)
+    : Component(std::move(name)), config_(config), ekf_(config) {}
+
+void BallEstimator::declare(Wiring& wiring) {
+  wiring.declareType(kOutputTopic, proto::BallEstimateMsg::descriptor()->full_name());
+  wiring.subscribe<proto::CameraFrame>(kInputTopic, 0, [this](EngineContext& ctx, const proto::CameraFrame& f) {
+    const BallEkf::Result r = ekf_.update(f);
+    if (r != BallEkf::Result::kAccepted && r != BallEkf::Result::kReset) return;
+    const BallEstimate& e = ekf_.estimate();
+    if (!e.valid) return;
+    proto::BallEstimateMsg m;
+    m.set_t_s(e.t_s);
+    m.set_valid(true);
+    for (int i = 0; i < 6; ++i) m.add_x(e.x[i]);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) m.add_cov(e.P(i, j));
+    const HitPrediction h = predictHit(ekf_.dynamics(), e);
+    m.set_hit_valid(h.valid);
+    if (h.valid) {
+      m.set_hit_t_s(h.t_s);
+      for (int i = 0; i < 3; ++i) m.add_hit(h.p_W[i]);
+      for (int i = 0; i < 3; ++i) m.add_hit(h.v_W[i]);
+      for (int i = 0; i < 7; ++i)
+        for (int j = 0; j < 7; ++j) m.add_hit_cov(h.cov(i, j));
+    }
+    ctx.publish(kOutputTopic, m);
+  });
+}
+
+void BallEstimator::onTrialStart(EngineContext& /*ctx*/) { ekf_.reset(); }
+
+void registerEstimationPlugins(PluginRegistry& registry) {
+  registry.add("ball_ekf", "EKF on camera frames + hitting-plane predictor (plugins/estimation)",
+               [](const PluginArgs& args) -> std::unique_ptr<Component> {
+                 proto::BallEstimatorConfig c;
+                 if (!google::protobuf::TextFormat::ParseFromString(args.spec.config(), &c)) {
+                   throw std::invalid_argument("plugin " + args.spec.name() +
+                                               ": config is not a text-format BallEstimatorConfig");
+                 }
+                 return std::make_unique<BallEstimator>(c, args.spec.name());
+               });
+}
+
+}  // namespace ttsim::estimation
