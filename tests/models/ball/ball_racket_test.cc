@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/rng.h"
+#include "engine/simulation.h"
 #include "models/ball/ball_model.h"
 #include "tests/models/ball/ball_test_util.h"
 
@@ -147,6 +148,80 @@ TEST(RacketContact, FrictionTransfersSpinAsAnOption) {
       EXPECT_LT(cr.v_out_W.x(), cr.v_in_W.x());
     }
   }
+}
+
+}  // namespace
+}  // namespace ttsim::ball
+
+namespace ttsim::ball {
+namespace {
+
+// An arm-like lookahead model: it advances to its next 500 Hz control tick at or after the
+// frontier and exposes the racket up to that tick (the contract the WAM model implements).
+class ScriptedArm : public ContinuousModel {
+ public:
+  explicit ScriptedArm(ScriptedRacket& racket) : ContinuousModel("arm"), racket_(racket) {}
+  void onTrialStart(EngineContext&) override { tick_ = 0; racket_.setHorizon(0.0); }
+  Advance advanceTo(TimeNs frontier_ns) override {
+    while (tick_ * kTickNs < frontier_ns) ++tick_;
+    racket_.setHorizon(nsToSeconds(tick_ * kTickNs));
+    return {};
+  }
+
+ private:
+  static constexpr TimeNs kTickNs = 2'000'000;
+  ScriptedRacket& racket_;
+  std::int64_t tick_ = 0;
+};
+
+class SwingLauncher : public Component {
+ public:
+  SwingLauncher(BallModel& b, Eigen::Vector3d p, Eigen::Vector3d v)
+      : Component("launcher"), ball_(b), p_(p), v_(v) {}
+  void onTrialStart(EngineContext& ctx) override {
+    ctx.scheduleAt(0, Phase::kPhysics, [this](EngineContext& c) { ball_.launch(c.nowSeconds(), p_, v_); });
+  }
+
+ private:
+  BallModel& ball_;
+  Eigen::Vector3d p_, v_;
+};
+
+class ContactSink : public Component {
+ public:
+  ContactSink() : Component("referee") {}
+  void declare(Wiring& w) override {
+    w.subscribe<proto::BallContact>("ball/contact", 0, [this](EngineContext& ctx, const proto::BallContact& m) {
+      contacts_.push_back(m);
+      handled_ns_.push_back(ctx.now());
+    });
+  }
+  std::vector<proto::BallContact> contacts_;
+  std::vector<TimeNs> handled_ns_;
+};
+
+// In an engine trial, with the arm declared before the ball, the racket hit is found at its
+// exact time, published on "ball/contact" and delivered at the first tick at or after it.
+TEST(RacketContact, HitInsideAnEngineTrialWithALookaheadArm) {
+  BallModel probe(testing::dragFreeConfig());
+  RngStream rng(77, "ball_racket_test", "engine", 0);
+  const Swing s = randomSwing(rng, probe, 10.0);
+  ScriptedRacket racket(s.t_meet, s.p_racket_at_tm, s.n, s.v_racket);
+  SimulationConfig cfg;
+  cfg.trial_timeout_ns = kNsPerSecond / 2;
+  Simulation sim(cfg);
+  sim.add(std::make_unique<ScriptedArm>(racket));
+  auto& ball = sim.add(std::make_unique<BallModel>(testing::dragFreeConfig()));
+  ball.setRacket(&racket);
+  sim.add(std::make_unique<SwingLauncher>(ball, s.p0, s.v0));
+  auto& sink = sim.add(std::make_unique<ContactSink>());
+  sim.assemble();
+  proto::TrialRecord rec;
+  sim.runTrial(0, rec);
+  ASSERT_FALSE(sink.contacts_.empty());
+  EXPECT_EQ(sink.contacts_.front().surface(), proto::RACKET);
+  EXPECT_NEAR(sink.contacts_.front().t_s(), s.t_meet, 1e-6);
+  EXPECT_EQ(sink.handled_ns_.front(), ceilToNs(sink.contacts_.front().t_s()));
 }
 
 }  // namespace
