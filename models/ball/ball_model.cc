@@ -26,6 +26,11 @@ int rhsTrampoline(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data)
                                                         N_VGetArrayPointer(ydot));
 }
 
+// CVODE's messages would go to stderr; numeric trouble is counted as a BallWarning instead.
+void silentErrHandler(int, const char*, const char*, char*, void* user_data) {
+  static_cast<BallModel*>(user_data)->noteSolverMessage();
+}
+
 int guardTrampoline(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
   static_cast<const BallModel*>(user_data)->guards(t, N_VGetArrayPointer(y), g);
   return 0;
@@ -123,6 +128,7 @@ BallModel::BallModel(const proto::BallModelConfig& config, std::string name)
   if (!cvode_) throw std::runtime_error("BallModel: CVodeCreate failed");
   check(CVodeInit(cvode_, rhsTrampoline, 0.0, nv(y_)), "CVodeInit");
   check(CVodeSetUserData(cvode_, this), "CVodeSetUserData");
+  check(CVodeSetErrHandlerFn(cvode_, silentErrHandler, this), "CVodeSetErrHandlerFn");
   check(CVodeSStolerances(cvode_, params_.rel_tol, params_.abs_tol), "CVodeSStolerances");
   SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(nv(y_), 0, ctx);
   if (!nls) throw std::runtime_error("BallModel: SUNNonlinSol_FixedPoint failed");
@@ -217,7 +223,6 @@ void BallModel::launch(double t_s, const Eigen::Vector3d& p_W, const Eigen::Vect
   reinit(t_s, y);
   exists_ = true;
   flying_ = true;
-  t_logical_s_ = t_s;
   history_.clear();
 }
 
@@ -293,25 +298,18 @@ void BallModel::auditStep(double ta, double tb, std::uint32_t root_bit) {
 
 Advance BallModel::advanceToSeconds(double tf) {
   for (;;) {
-    if (!flying_) {
-      t_logical_s_ = std::max(t_logical_s_, tf);
-      return {};
-    }
+    if (!flying_) return {};
     if (held_) {
       if (held_->t_s <= tf) {
         const double t = held_->t_s;
         applyHeld();
         return Advance{true, t, history_.back().id};
       }
-      t_logical_s_ = tf;
       return {};
     }
-    if (t_n_s_ >= tf) {
-      t_logical_s_ = tf;
-      return {};
-    }
+    if (t_n_s_ >= tf) return {};
     // One integrator step. Its end is set by error control, the maximum step, the racket's
-    // horizon and the racket's proximity only -- never by tf, so observers cannot move it.
+    // horizon and the proximity of obstacles only -- never by tf, so observers cannot move it.
     // A stop time is set before every step (CVODE 6.4.1 clears it once reached, and a
     // stale one would lie behind the next step).
     double t_stop = t_n_s_ + 1e3;
@@ -463,7 +461,6 @@ void BallModel::declare(Wiring& wiring) {
 
 void BallModel::onTrialStart(EngineContext& /*ctx*/) {
   clear();
-  t_logical_s_ = 0.0;
   t_reset_s_ = 0.0;
   t_n_s_ = 0.0;
   next_id_ = 0;

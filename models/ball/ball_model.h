@@ -69,7 +69,8 @@ struct ContactRecord {
 /// Codes of numeric trouble met inside a step (never thrown; counted, with a recovery).
 enum class BallWarning : int {
   kIntegratorFailure = 0,   ///< CVode returned an error: the ball is frozen where it is
-  kCount = 1,
+  kSolverMessage = 1,       ///< CVODE reported an error or warning message (not printed)
+  kCount = 2,
 };
 
 /// Resolved parameters (config defaults applied, restitution derived), fixed at construction.
@@ -152,6 +153,7 @@ class BallModel final : public ContinuousModel {
   // CVODE callbacks (public for the C trampolines; not part of the API).
   int rhs(const double* y, double* ydot) const;
   void guards(double t_s, const double* y, double* g) const;
+  void noteSolverMessage() { warn(BallWarning::kSolverMessage); }
 
  private:
   struct Held {
@@ -184,7 +186,6 @@ class BallModel final : public ContinuousModel {
   double t_reset_s_ = 0.0;
   double y_reset_[9] = {};
   double t_n_s_ = 0.0;         // integrator time
-  double t_logical_s_ = 0.0;   // engine frontier reached
   double t_audited_s_ = 0.0;
   Eigen::Vector3d p_audited_ = Eigen::Vector3d::Zero();
   std::optional<Held> held_;

@@ -106,3 +106,23 @@ TEST(TableGeometry, IttfTablePlacedRelativeToTheRobotBase) {
 
 }  // namespace
 }  // namespace ttsim::ball
+
+namespace ttsim::ball {
+namespace {
+
+// Numeric trouble inside a step never throws: a ball launched at an absurd speed overflows
+// the drag term, CVODE fails, and the model records the warning and freezes the ball (the
+// defined recovery), quietly.
+TEST(BallFlight, IntegratorFailureIsRecordedAndRecovered) {
+  BallModel ball(proto::BallModelConfig{});
+  ball.launch(0.0, Eigen::Vector3d(0.0, -1.0, 0.0), Eigen::Vector3d(1e160, 0.0, 0.0));
+  Advance a;
+  EXPECT_NO_THROW(a = ball.advanceToSeconds(1.0));
+  EXPECT_FALSE(a.state_event);
+  EXPECT_EQ(ball.warningCount(BallWarning::kIntegratorFailure), 1u);
+  EXPECT_FALSE(ball.inFlight());
+  EXPECT_TRUE(ball.stateAt(1.0).p_W.allFinite());
+}
+
+}  // namespace
+}  // namespace ttsim::ball
