@@ -1,5 +1,6 @@
 #include "plugins/estimation/ball_estimator.h"
 
+#include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
 #include <stdexcept>
@@ -37,13 +38,26 @@ void BallEstimator::declare(Wiring& wiring) {
 
 void BallEstimator::onTrialStart(EngineContext& /*ctx*/) { ekf_.reset(); }
 
+namespace {
+// Keeps the parser's messages for the exception instead of logging them.
+struct Collector : google::protobuf::io::ErrorCollector {
+  std::string text;
+  void AddError(int line, int column, const std::string& message) override {
+    text += std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
+  }
+};
+}  // namespace
+
 void registerEstimationPlugins(PluginRegistry& registry) {
   registry.add("ball_ekf", "EKF on camera frames + hitting-plane predictor (plugins/estimation)",
                [](const PluginArgs& args) -> std::unique_ptr<Component> {
                  proto::BallEstimatorConfig c;
-                 if (!google::protobuf::TextFormat::ParseFromString(args.spec.config(), &c)) {
-                   throw std::invalid_argument("plugin " + args.spec.name() +
-                                               ": config is not a text-format BallEstimatorConfig");
+                 Collector errors;
+                 google::protobuf::TextFormat::Parser parser;
+                 parser.RecordErrorsTo(&errors);
+                 if (!parser.ParseFromString(args.spec.config(), &c)) {
+                   throw std::invalid_argument("plugin " + args.spec.name() + ": config " +
+                                               errors.text + ": expected a text-format BallEstimatorConfig");
                  }
                  return std::make_unique<BallEstimator>(c, args.spec.name());
                });

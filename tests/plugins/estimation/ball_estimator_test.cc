@@ -91,7 +91,12 @@ TEST(BallEstimatorPlugin, RejectsAConfigThatIsNotText) {
   spec.set_type("ball_ekf");
   spec.set_config("no_such_field: 1");
   proto::Scenario scenario;
-  EXPECT_THROW(reg.create(PluginArgs{spec, scenario, ""}), std::exception);
+  try {
+    reg.create(PluginArgs{spec, scenario, ""});
+    FAIL() << "expected an exception";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_field"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
