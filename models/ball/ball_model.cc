@@ -65,6 +65,26 @@ std::uint32_t auditBit(int guard) {
 
 }  // namespace
 
+proto::BallModelConfig ballConfigFromWorld(const proto::World& w, const proto::BallModelConfig& base) {
+  proto::BallModelConfig c = base;
+  if (w.has_gravity_mps2()) c.mutable_flight()->set_gravity_mps2(w.gravity_mps2());
+  if (w.has_base_height_m()) c.mutable_table()->set_base_height_m(w.base_height_m());
+  const proto::Table& t = w.table();
+  auto* ct = c.mutable_table();
+  if (t.has_length_m()) ct->set_length_m(t.length_m());
+  if (t.has_width_m()) ct->set_width_m(t.width_m());
+  if (t.has_height_m()) ct->set_height_m(t.height_m());
+  if (t.has_distance_m()) ct->set_distance_m(t.distance_m());
+  if (t.has_net_height_m()) ct->set_net_height_m(t.net_height_m());
+  if (t.has_net_overhang_m()) ct->set_net_overhang_m(t.net_overhang_m());
+  const proto::Ball& b = w.ball();
+  if (b.has_radius_m()) c.mutable_flight()->set_radius_m(b.radius_m());
+  if (b.has_mass_kg()) c.mutable_flight()->set_mass_kg(b.mass_kg());
+  if (b.has_table_restitution()) c.mutable_contact()->set_table_restitution(b.table_restitution());
+  if (b.has_rest_speed_mps()) c.mutable_contact()->set_rest_speed_mps(b.rest_speed_mps());
+  return c;
+}
+
 BallParams BallParams::fromConfig(const proto::BallModelConfig& config) {
   const auto& f = config.flight();
   const auto& c = config.contact();

@@ -41,6 +41,7 @@
 #include "ball.pb.h"
 #include "engine/simulation.h"
 #include "messages.pb.h"
+#include "scenario.pb.h"
 #include "models/ball/ccd_audit.h"
 #include "models/ball/contact.h"
 #include "models/ball/geometry.h"
@@ -86,6 +87,12 @@ struct BallParams {
   /// @throws std::invalid_argument naming the field for a non-physical value.
   static BallParams fromConfig(const proto::BallModelConfig& config);
 };
+
+/// A BallModelConfig that takes from the scenario's World (engine/proto/scenario.proto)
+/// every field it sets: gravity, base height, table dimensions and distance, net height and
+/// overhang, ball radius and mass, table restitution, rest speed; the rest from `base`.
+proto::BallModelConfig ballConfigFromWorld(const proto::World& world,
+                                           const proto::BallModelConfig& base = {});
 
 class BallModel final : public ContinuousModel {
  public:

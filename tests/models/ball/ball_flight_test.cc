@@ -126,3 +126,22 @@ TEST(BallFlight, IntegratorFailureIsRecordedAndRecovered) {
 
 }  // namespace
 }  // namespace ttsim::ball
+
+namespace ttsim::ball {
+namespace {
+
+TEST(TableGeometry, ScenarioWorldMapsOntoTheBallConfig) {
+  proto::World w;
+  w.set_base_height_m(1.7);
+  w.mutable_table()->set_distance_m(0.8);
+  w.mutable_ball()->set_table_restitution(0.88);
+  const proto::BallModelConfig c = ballConfigFromWorld(w);
+  BallModel ball(c);
+  EXPECT_DOUBLE_EQ(ball.table().y_near_m, -0.8);
+  EXPECT_DOUBLE_EQ(ball.table().z_floor_m, -1.7);
+  EXPECT_DOUBLE_EQ(ball.params().table.restitution, 0.88);
+  EXPECT_DOUBLE_EQ(ball.params().radius_m, 0.02);   // unset in the world: default
+}
+
+}  // namespace
+}  // namespace ttsim::ball
