@@ -264,25 +264,31 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
     const auto& l = s.launcher();
     const Checker lc = root.child("launcher");
     if (l.mode() == proto::Launcher::MODE_UNSPECIFIED) {
-      lc.fail("mode", l.has_mode() ? "MODE_UNSPECIFIED" : "", "a launcher mode (UNIFORM_AREA)");
+      lc.fail("mode", l.has_mode() ? "MODE_UNSPECIFIED" : "",
+              "a launcher mode (PAPER_SIMULATION, OSCILLATING_LAUNCHER, FIXED_LAUNCHER, "
+              "HUMAN_OPPONENT or UNIFORM_AREA)");
     }
+    // position, bounce area and flight time are the inputs of UNIFORM_AREA only.
+    const bool aimed = l.mode() == proto::Launcher::UNIFORM_AREA;
     const Checker pc = lc.child("position_m");
-    if (world_ok && !(l.position_m().y() < y_net)) {
+    if (aimed && world_ok && !(l.position_m().y() < y_net)) {
       pc.fail("y", Checker::fmt(l.position_m().y()),
               "a launcher on the opponent's side of the net (y < " + Checker::fmt(y_net) +
                   " m, from world.table)");
     }
-    if (world_ok && !(l.position_m().z() > z_top)) {
+    if (aimed && world_ok && !(l.position_m().z() > z_top)) {
       pc.fail("z", Checker::fmt(l.position_m().z()),
               "a launcher above the table top (z > " + Checker::fmt(z_top) + " m)");
     }
     const Checker ac = lc.child("bounce_area");
-    ac.positive("width_x_m", 10, "a width in m");
-    ac.positive("depth_y_m", 10, "a depth in m");
+    if (aimed) {
+      ac.positive("width_x_m", 10, "a width in m");
+      ac.positive("depth_y_m", 10, "a depth in m");
+    }
     const auto& a = l.bounce_area();
     const double x0 = a.center_x_m() - 0.5 * a.width_x_m(), x1 = a.center_x_m() + 0.5 * a.width_x_m();
     const double ya = a.center_y_m() - 0.5 * a.depth_y_m(), yb = a.center_y_m() + 0.5 * a.depth_y_m();
-    if (world_ok && (x0 < -half_w || x1 > half_w || ya < y_net || yb > y_near)) {
+    if (aimed && world_ok && (x0 < -half_w || x1 > half_w || ya < y_net || yb > y_near)) {
       std::ostringstream os;
       os << "an area inside the robot's court x in [" << -half_w << ", " << half_w
          << "], y in [" << y_net << ", " << y_near << "] m (from world.table)";
@@ -291,9 +297,11 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
       lc.fail("bounce_area", v.str(), os.str());
     }
     const Checker fc = lc.child("flight_time_s");
-    fc.positive("min", 5, "a flight time in s");
-    fc.positive("max", 5, "a flight time in s");
-    if (l.flight_time_s().min() > l.flight_time_s().max()) {
+    if (aimed) {
+      fc.positive("min", 5, "a flight time in s");
+      fc.positive("max", 5, "a flight time in s");
+    }
+    if (aimed && l.flight_time_s().min() > l.flight_time_s().max()) {
       fc.fail("max", Checker::fmt(l.flight_time_s().max()),
               "max >= min (" + Checker::fmt(l.flight_time_s().min()) + ")");
     }
@@ -322,7 +330,7 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
 
   // plugins: unique names, known types or a library, non-negative latency
   {
-    std::set<std::string> names = {"launcher", "ball", "referee", "tracer", "engine", "arm"};
+    std::set<std::string> names = {"launcher", "ball", "cameras", "referee", "tracer", "engine", "arm"};
     for (int i = 0; i < s.plugin_size(); ++i) {
       const auto& p = s.plugin(i);
       const Checker pc = root.child("plugin", i);

@@ -1,9 +1,8 @@
-# ttsim_world: the stage-1 world — ballistic ball, launcher, referee, table geometry.
+# ttsim_world: composes the world — launcher, the CVODE ball, cameras, referee, tracer.
 add_library(ttsim_world STATIC
-  ballistic_ball.cc
   launcher.cc
   referee.cc
   tracer.cc
   world.cc)
-target_link_libraries(ttsim_world PUBLIC ttsim_engine)
+target_link_libraries(ttsim_world PUBLIC ttsim_engine ttsim_ball)
 ttsim_warnings(ttsim_world)

@@ -1,45 +1,83 @@
 #include "models/world/launcher.h"
 
+#include <stdexcept>
+
 #include "messages.pb.h"
 
 namespace ttsim::models {
 
-Launcher::Launcher(std::string name, const proto::Scenario& scenario, BallisticBall& ball)
-    : Component(std::move(name)),
-      cfg_(scenario.launcher()),
-      geo_(TableGeometry::fromWorld(scenario.world())),
-      g_(scenario.world().gravity_mps2()),
-      radius_(scenario.world().ball().radius_m()),
-      ball_(ball) {}
+namespace {
 
-Launcher::Serve Launcher::sample(RngStream& rng) const {
+ball::ServeMode serveMode(proto::Launcher::Mode m) {
+  switch (m) {
+    case proto::Launcher::OSCILLATING_LAUNCHER: return ball::ServeMode::kOscillatingLauncher;
+    case proto::Launcher::FIXED_LAUNCHER: return ball::ServeMode::kFixedLauncher;
+    case proto::Launcher::HUMAN_OPPONENT: return ball::ServeMode::kHumanOpponent;
+    default: return ball::ServeMode::kSimulation;
+  }
+}
+
+}  // namespace
+
+Launcher::Launcher(std::string name, const proto::Scenario& scenario, ball::BallModel& ball)
+    : Component(std::move(name)), cfg_(scenario.launcher()), ball_(ball) {
+  if (cfg_.mode() != proto::Launcher::UNIFORM_AREA) {
+    serve_cfg_ = ball::paperServeConfig(serveMode(cfg_.mode()), ball_.table());
+    serve_cfg_.MergeFrom(cfg_.serve());
+  }
+  // One probe draw from a stream no trial uses: a configuration that cannot be served fails
+  // here, before any trial runs.
+  RngStream probe(0, "launcher", "config-probe", 0);
+  (void)sample(probe);
+}
+
+ball::Serve Launcher::aimed(RngStream& rng) const {
   const auto& a = cfg_.bounce_area();
-  Serve s{};
-  s.p0 = {cfg_.position_m().x(), cfg_.position_m().y(), cfg_.position_m().z()};
-  s.aim = {a.center_x_m() + a.width_x_m() * (rng.uniform() - 0.5),
-           a.center_y_m() + a.depth_y_m() * (rng.uniform() - 0.5), geo_.z_top_m + radius_};
-  s.flight_time_s = rng.uniform(cfg_.flight_time_s().min(), cfg_.flight_time_s().max());
-  const double T = s.flight_time_s;
-  for (int i = 0; i < 3; ++i) s.v0[i] = (s.aim[i] - s.p0[i]) / T;
-  s.v0[2] += 0.5 * g_ * T;
+  const ball::BallParams& bp = ball_.params();
+  const auto& table = ball_.table();
+  ball::Serve s;
+  s.p_W = {cfg_.position_m().x(), cfg_.position_m().y(), cfg_.position_m().z()};
+  s.bounce_W = {a.center_x_m() + a.width_x_m() * (rng.uniform() - 0.5),
+                a.center_y_m() + a.depth_y_m() * (rng.uniform() - 0.5),
+                table.z_top_m + bp.radius_m};
+  const double T = rng.uniform(cfg_.flight_time_s().min(), cfg_.flight_time_s().max());
+  s.time_to_bounce_s = T;
+  // Drag-free start, then shooting through the ball's own equations.
+  Eigen::Vector3d v = (s.bounce_W - s.p_W) / T;
+  v.z() += 0.5 * bp.g_mps2 * T;
+  for (int it = 0; it < 50; ++it) {
+    ball::BallState st;
+    st.p_W = s.p_W;
+    st.v_W = v;
+    ball::propagateFlight(bp, st, T, 1e-3);
+    const Eigen::Vector3d miss = s.bounce_W - st.p_W;
+    if (miss.norm() < 1e-6) break;
+    v += miss / T;
+  }
+  s.v_W = v;
   return s;
+}
+
+ball::Serve Launcher::sample(RngStream& rng) const {
+  if (cfg_.mode() == proto::Launcher::UNIFORM_AREA) return aimed(rng);
+  return ball::sampleServe(serve_cfg_, ball_.params(), ball_.table(), rng);
 }
 
 void Launcher::onTrialStart(EngineContext& ctx) {
   const TimeNs t_serve = secondsToNs(cfg_.serve_time_s());
   ctx.scheduleAt(t_serve, Phase::kPhysics, [this](EngineContext& c) {
-    const Serve s = sample(c.rng("serve"));
-    ball_.launch(c.nowSeconds(), s.p0, s.v0);
+    const ball::Serve s = sample(c.rng("serve"));
+    ball_.launch(c.nowSeconds(), s.p_W, s.v_W, s.w_W);
     proto::BallServe msg;
     msg.set_t_s(c.nowSeconds());
-    msg.set_px(s.p0[0]);
-    msg.set_py(s.p0[1]);
-    msg.set_pz(s.p0[2]);
-    msg.set_vx(s.v0[0]);
-    msg.set_vy(s.v0[1]);
-    msg.set_vz(s.v0[2]);
-    msg.set_aim_x(s.aim[0]);
-    msg.set_aim_y(s.aim[1]);
+    msg.set_px(s.p_W.x());
+    msg.set_py(s.p_W.y());
+    msg.set_pz(s.p_W.z());
+    msg.set_vx(s.v_W.x());
+    msg.set_vy(s.v_W.y());
+    msg.set_vz(s.v_W.z());
+    msg.set_aim_x(s.bounce_W.x());
+    msg.set_aim_y(s.bounce_W.y());
     c.publish("ball/serve", msg);
   });
 }

@@ -1,36 +1,42 @@
-// Ball launcher: serves one ball per trial, aimed at a seeded point of its bounce area.
+// Ball launcher: serves one ball per trial into the true (CVODE) ball model.
 //
-// UNIFORM_AREA: the bounce point b is uniform over `bounce_area` (on the robot's court) and
-// the flight time T to it uniform over `flight_time_s`. For a drag-free ball the launch
-// velocity follows in closed form, v0 = (b − p0)/T − ½·g·T (g = (0, 0, −g)), so the serve
-// lands on b exactly. Draws come from the stream (seed, "launcher", "serve", trial).
+// Modes (engine/proto/scenario.proto, Launcher.Mode):
+// - the paper's settings (PAPER_SIMULATION, OSCILLATING_LAUNCHER, FIXED_LAUNCHER,
+//   HUMAN_OPPONENT): models/ball/serve.h samples the bounce point over the setting's area and
+//   the velocity at the virtual hitting plane over Table 1's box, and solves the launch
+//   backwards with the ball's own equations; `Launcher.serve` overrides fields.
+// - UNIFORM_AREA: bounce point b uniform over `bounce_area`, flight time T uniform over
+//   `flight_time_s`, from `position_m`. The launch velocity is found by shooting with the
+//   ball's flight equations (RK4, 1 ms steps): v ← v + (b − p(T))/T from the drag-free
+//   closed form v0 = (b − p0)/T − ½gT, until the miss is below 1 µm.
+// Draws come only from the stream (seed, "launcher", "serve", trial).
 #pragma once
 
+#include "ball.pb.h"
 #include "engine/simulation.h"
-#include "models/world/ballistic_ball.h"
+#include "models/ball/ball_model.h"
+#include "models/ball/serve.h"
 #include "scenario.pb.h"
 
 namespace ttsim::models {
 
 class Launcher final : public Component {
  public:
-  Launcher(std::string name, const proto::Scenario& scenario, BallisticBall& ball);
+  /// @throws std::invalid_argument if the serve configuration is inconsistent (the probe
+  ///         serve drawn at construction fails).
+  Launcher(std::string name, const proto::Scenario& scenario, ball::BallModel& ball);
 
   void onTrialStart(EngineContext& ctx) override;
 
-  struct Serve {
-    BallisticBall::Vec3 p0, v0, aim;
-    double flight_time_s;
-  };
   /// Sample the serve of the current trial (exposed for tests).
-  Serve sample(RngStream& rng) const;
+  ball::Serve sample(RngStream& rng) const;
 
  private:
+  ball::Serve aimed(RngStream& rng) const;
+
   proto::Launcher cfg_;
-  TableGeometry geo_;
-  double g_;
-  double radius_;
-  BallisticBall& ball_;
+  proto::ServeConfig serve_cfg_;
+  ball::BallModel& ball_;
 };
 
 }  // namespace ttsim::models

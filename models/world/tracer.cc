@@ -2,7 +2,7 @@
 
 namespace ttsim::models {
 
-Tracer::Tracer(std::string name, const proto::Recording& cfg, const BallisticBall& ball)
+Tracer::Tracer(std::string name, const proto::Recording& cfg, const ball::BallModel& ball)
     : Component(std::move(name)), cfg_(cfg), ball_(ball) {}
 
 void Tracer::declare(Wiring& w) {
@@ -19,17 +19,17 @@ void Tracer::onTrialStart(EngineContext& ctx) {
   if (!active_) return;
   trace_.set_rate_hz(cfg_.trace_rate_hz());
   ctx.schedulePeriodic(cfg_.trace_rate_hz(), 1, 0, Phase::kRecord, [this](EngineContext& c) {
+    if (!ball_.exists()) return;
     const double t = c.nowSeconds();
-    const auto p = ball_.position(t);
-    const auto v = ball_.velocity(t);
+    const ball::BallState b = ball_.stateAt(t);
     auto* s = trace_.add_ball();
     s->set_t_s(t);
-    s->set_x(p[0]);
-    s->set_y(p[1]);
-    s->set_z(p[2]);
-    s->set_vx(v[0]);
-    s->set_vy(v[1]);
-    s->set_vz(v[2]);
+    s->set_x(b.p_W.x());
+    s->set_y(b.p_W.y());
+    s->set_z(b.p_W.z());
+    s->set_vx(b.v_W.x());
+    s->set_vy(b.v_W.y());
+    s->set_vz(b.v_W.z());
     s->set_in_flight(ball_.inFlight());
   });
 }

@@ -1,6 +1,9 @@
 #include "models/world/world.h"
 
-#include "models/world/ballistic_ball.h"
+#include <stdexcept>
+
+#include "models/ball/ball_model.h"
+#include "models/ball/camera.h"
 #include "models/world/launcher.h"
 #include "models/world/referee.h"
 #include "models/world/tracer.h"
@@ -9,15 +12,39 @@ namespace ttsim::models {
 
 void addWorld(Simulation& sim, const LoadedScenario& sc) {
   const auto& s = sc.scenario;
-  // The ball is declared before the launcher needs it, but the launcher is source 1 so its
-  // serve at t = 0 precedes anything else at that instant.
-  auto ball = std::make_unique<BallisticBall>("ball", s.world());
-  BallisticBall* ball_ptr = ball.get();
-  sim.add(std::make_unique<Launcher>("launcher", s, *ball_ptr));
-  sim.add(std::move(ball));
+  // Configuration problems the scenario loader cannot see (they need the ball's own
+  // geometry and equations) are still bad input: exit 2, naming the scenario.
+  auto bad = [&](const std::string& what, const std::exception& e) {
+    return ScenarioError({{sc.path, 0, 0, what + ": " + e.what()}});
+  };
+  std::unique_ptr<ball::BallModel> ball_model;
+  try {
+    ball_model = std::make_unique<ball::BallModel>(
+        ball::ballConfigFromWorld(s.world(), s.world().ball_model()), "ball");
+  } catch (const std::invalid_argument& e) {
+    throw bad("world.ball_model", e);
+  }
+  ball::BallModel& ball = *ball_model;
+  // The launcher is source 1, so its serve at t = 0 precedes anything else at that instant.
+  try {
+    sim.add(std::make_unique<Launcher>("launcher", s, ball));
+  } catch (const std::exception& e) {
+    throw bad("launcher", e);
+  }
+  sim.add(std::move(ball_model));
+  if (s.has_cameras()) {
+    proto::CameraSystemConfig cams = ball::CameraRig::defaultConfig(ball.table());
+    if (s.cameras().camera_size() > 0) cams.clear_camera();
+    cams.MergeFrom(s.cameras());
+    try {
+      sim.add(std::make_unique<ball::CameraSystem>(cams, ball, "cameras"));
+    } catch (const std::invalid_argument& e) {
+      throw bad("cameras", e);
+    }
+  }
   sim.add(std::make_unique<Referee>("referee", s));
   if (s.recording().trace_rate_hz() > 0) {
-    sim.add(std::make_unique<Tracer>("tracer", s.recording(), *ball_ptr));
+    sim.add(std::make_unique<Tracer>("tracer", s.recording(), ball));
   }
 }
 

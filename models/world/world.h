@@ -1,5 +1,6 @@
 // Assembles the world models of a scenario into a simulation, in their fixed source order:
-// launcher, ball, referee, then the tracer if recording is on (the arm will join before the ball).
+// launcher, ball, cameras (if configured), referee, tracer (if recording). The arm, once
+// scenarios carry one, joins before the ball (it is the ball's racket source).
 #pragma once
 
 #include "engine/scenario.h"
@@ -7,6 +8,8 @@
 
 namespace ttsim::models {
 
+/// @throws ScenarioError if the world's physics, serve or camera configuration is
+///         inconsistent (reported against the scenario file).
 void addWorld(Simulation& sim, const LoadedScenario& scenario);
 
 }  // namespace ttsim::models

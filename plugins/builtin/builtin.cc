@@ -1,12 +1,14 @@
 #include "plugins/builtin/builtin.h"
 
 #include "plugins/builtin/landing_map.h"
+#include "plugins/estimation/ball_estimator.h"
 
 namespace ttsim::plugins {
 
 void registerBuiltins(PluginRegistry& r) {
   r.add("landing_map", "maps the serve's bounce points over the robot's court (observer)",
         [](const PluginArgs& a) { return std::make_unique<LandingMap>(a); });
+  estimation::registerEstimationPlugins(r);
 }
 
 const PluginRegistry& builtinRegistry() {

@@ -14,7 +14,7 @@ digest_of() { grep -o '"digest": "[0-9a-f]*"' "$1/summary.json" | cut -d'"' -f4;
 cat > "$work/long.pbtxt" <<'PB'
 schema_version: 1
 name: "long"
-study { phase { name: "main" trials: 200000 } }
+study { phase { name: "main" trials: 2000 } }
 plugin { name: "landing_map" type: "landing_map" subscribe: "ball/contact" }
 PB
 
@@ -27,8 +27,8 @@ check "seed 8 gives another digest" '[ "$(digest_of $work/s7a)" != "$(digest_of 
 check "identical trials.csv for the same seed" 'cmp -s $work/s7a/trials.csv $work/s7b/trials.csv'
 
 # 2. --threads 1 and --threads 2 over 4 seeds: identical per-seed digests.
-"$ttsim" run --seeds 1-4 --threads 1 --out "$work/t1" --quiet > /dev/null
-"$ttsim" run --seeds 1-4 --threads 2 --out "$work/t2" --quiet > /dev/null
+"$ttsim" run --seeds 1-4 --threads 1 --trials 25 --out "$work/t1" --quiet > /dev/null
+"$ttsim" run --seeds 1-4 --threads 2 --trials 25 --out "$work/t2" --quiet > /dev/null
 check "threads 1 vs 2: identical runs.csv" 'cmp -s $work/t1/runs.csv $work/t2/runs.csv'
 check "runs.csv has 4 seeds" '[ $(tail -n +2 $work/t1/runs.csv | wc -l) -eq 4 ]'
 check "seed 7 run equals --seeds 7" \
@@ -57,13 +57,13 @@ check "--version names the libraries" '"$ttsim" --version | grep -q "sundials 6.
 "$ttsim" run "$work/long.pbtxt" --out "$work/full" --quiet > /dev/null
 "$ttsim" run "$work/long.pbtxt" --out "$work/killed" --quiet > /dev/null &
 pid=$!
-for _ in $(seq 1 400); do
-  [ -f "$work/killed/trials.csv" ] && [ "$(wc -l < "$work/killed/trials.csv")" -gt 60000 ] && break
+for _ in $(seq 1 2000); do
+  [ -f "$work/killed/trials.csv" ] && [ "$(wc -l < "$work/killed/trials.csv")" -gt 400 ] && break
   sleep 0.01
 done
 kill -9 $pid 2> /dev/null; wait $pid 2> /dev/null
 lines=$(wc -l < "$work/killed/trials.csv")
-check "study was killed part-way ($lines lines)" '[ $lines -gt 1000 ] && [ $lines -lt 200001 ] && [ ! -f $work/killed/summary.json ]'
+check "study was killed part-way ($lines lines)" '[ $lines -gt 100 ] && [ $lines -lt 2001 ] && [ ! -f $work/killed/summary.json ]'
 "$ttsim" run --resume "$work/killed" --quiet > /dev/null; rc=$?
 check "resume exits 0" '[ $rc -eq 0 ]'
 check "resumed digest equals uninterrupted digest" '[ "$(digest_of $work/killed)" = "$(digest_of $work/full)" ]'

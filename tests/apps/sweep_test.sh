@@ -8,11 +8,11 @@ rm -rf "$work" && mkdir -p "$work"
 pass=0 fail=0
 check() { if eval "$2"; then pass=$((pass + 1)); echo "ok   $1"; else fail=$((fail + 1)); echo "FAIL $1"; fi; }
 
-# A base study long enough (~0.2 s a run) that a kill lands between runs.
+# A base study long enough (~0.4 s a run) that a kill lands between runs.
 cat > "$work/base.pbtxt" <<'PB'
 schema_version: 1
 name: "sweep-base"
-study { phase { name: "train" trials: 6000 learning: true } phase { name: "test" trials: 2000 } }
+study { phase { name: "train" trials: 150 learning: true } phase { name: "test" trials: 50 } }
 plugin { name: "landing_map" type: "landing_map" subscribe: "ball/contact" }
 PB
 cat > "$work/sweep.pbtxt" <<'PB'

@@ -9,7 +9,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   ttsim::ValidationEnv env;
-  env.has_builtin_plugin = [](const std::string& t) { return t == "landing_map"; };
+  env.has_builtin_plugin = [](const std::string& t) { return t == "landing_map" || t == "ball_ekf"; };
   try {
     const auto sc = ttsim::loadScenarioText(text, "fuzz", env);
     // A scenario that loads must round-trip through its canonical text.

@@ -5,7 +5,6 @@
 
 #include "engine/scenario.h"
 #include "engine/study.h"
-#include "models/world/ballistic_ball.h"
 #include "models/world/launcher.h"
 #include "models/world/referee.h"
 #include "models/world/world.h"
@@ -29,92 +28,64 @@ class ContactLog : public Component {
   std::vector<TimeNs> handled_at;
 };
 
-TEST(BallisticBall, FlightIsTheAnalyticParabolaAndContactsAreExact) {
-  const auto s = sc();
-  const double g = s.scenario.world().gravity_mps2();
-  BallisticBall ball("ball", s.scenario.world());
-  const TableGeometry geo = TableGeometry::fromWorld(s.scenario.world());
-  const double r = s.scenario.world().ball().radius_m();
-  // Dropped from 30 cm above the table top (bottom of the ball), at rest.
-  const double h = 0.30;
-  ball.launch(0.0, {0.1, -1.0, geo.z_top_m + r + h}, {0, 0, 0});
-  const auto p = ball.position(0.1);
-  EXPECT_DOUBLE_EQ(p[2], geo.z_top_m + r + h - 0.5 * g * 0.01);
-  const Advance a = ball.advanceTo(secondsToNs(1.0));
-  ASSERT_TRUE(a.state_event);
-  EXPECT_NEAR(a.t_event_s, std::sqrt(2 * h / g), 1e-15);
-  // ITTF: rebounds to 23 cm from 30 cm with e = sqrt(23/30).
-  const auto v = ball.velocity(a.t_event_s);
-  const double apex = v[2] * v[2] / (2 * g);
-  EXPECT_NEAR(apex, 0.23, 0.0015);
-  // Each bounce loses energy; the ball comes to rest and is never below the surface.
-  double prev_v = v[2];
-  int bounces = 1;
-  for (;;) {
-    const Advance b = ball.advanceTo(secondsToNs(100.0));
-    if (!b.state_event) break;
-    ++bounces;
-    const double vz = ball.velocity(b.t_event_s)[2];
-    EXPECT_LT(vz, prev_v);
-    EXPECT_EQ(ball.position(b.t_event_s)[2], geo.z_top_m + r);
-    prev_v = vz;
-    ASSERT_LT(bounces, 200) << "no rest: Zeno";
-  }
-  EXPECT_FALSE(ball.inFlight());
-}
-
-TEST(BallisticBall, FallsPastTheEdgeToTheFloor) {
-  const auto s = sc();
-  BallisticBall ball("ball", s.scenario.world());
-  const TableGeometry geo = TableGeometry::fromWorld(s.scenario.world());
-  ball.launch(0.0, {1.0, -1.0, 0.0}, {0, 0, 0});  // beside the table
-  const Advance a = ball.advanceTo(secondsToNs(5.0));
-  ASSERT_TRUE(a.state_event);
-  EXPECT_EQ(a.event_id, static_cast<std::uint32_t>(proto::FLOOR));
-  EXPECT_NEAR(a.t_event_s, std::sqrt(2 * (0.0 - geo.z_floor_m - 0.02) / 9.81), 1e-15);
-}
-
-TEST(Launcher, ServesLandExactlyOnTheirAimInsideTheArea) {
+// The paper's simulation setting, served through the engine into the CVODE ball: every first
+// bounce lies in the setting's 1.1 m x 0.3 m area on the robot's court, and is handled at the
+// tick after its exact time.
+TEST(Launcher, PaperServesLandInTheirAreaOnTheRobotsCourt) {
   const auto s = sc();
   Simulation sim(simulationConfig(s.scenario, 1));
   addWorld(sim, s);
   auto& log = sim.add(std::make_unique<ContactLog>());
-  const auto& area = s.scenario.launcher().bounce_area();
-  double min_x = 1e9, max_x = -1e9;
-  for (std::uint32_t t = 0; t < 200; ++t) {
+  const TableGeometry geo = TableGeometry::fromWorld(s.scenario.world());
+  double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
+  for (std::uint32_t t = 0; t < 100; ++t) {
     proto::TrialRecord rec;
     log.contacts.clear();
     log.handled_at.clear();
     sim.runTrial(t, rec);
     ASSERT_FALSE(log.contacts.empty());
     const auto& first = log.contacts.front();
-    ASSERT_EQ(first.surface(), proto::TABLE_ROBOT_SIDE);
-    EXPECT_LE(std::fabs(first.px() - area.center_x_m()), 0.5 * area.width_x_m());
-    EXPECT_LE(std::fabs(first.py() - area.center_y_m()), 0.5 * area.depth_y_m());
-    EXPECT_NEAR(first.px(), rec.serve_landing_m().x(), 0);
+    ASSERT_EQ(first.surface(), proto::TABLE_ROBOT_SIDE) << "trial " << t;
+    EXPECT_TRUE(geo.onRobotCourt(first.px(), first.py()));
+    EXPECT_EQ(first.px(), rec.serve_landing_m().x());
+    EXPECT_EQ(log.handled_at.front(), ceilToNs(first.t_s()));
+    EXPECT_EQ(rec.outcome(), proto::NOT_RETURNED);  // no robot yet
+    EXPECT_EQ(rec.landing_error_m(), 5.0);
     min_x = std::min(min_x, first.px());
     max_x = std::max(max_x, first.px());
-    // The contact is handled at the tick that follows its exact time.
-    EXPECT_EQ(log.handled_at.front(), ceilToNs(first.t_s()));
-    EXPECT_EQ(rec.outcome(), proto::NOT_RETURNED);
-    EXPECT_EQ(rec.landing_error_m(), 5.0);
+    min_y = std::min(min_y, first.py());
+    max_y = std::max(max_y, first.py());
   }
-  // Uniform over the area: 200 serves span most of its width.
-  EXPECT_GT(max_x - min_x, 0.9 * area.width_x_m());
+  // Uniform over 1.1 m x 0.3 m: 100 serves span most of it, and no more.
+  EXPECT_GT(max_x - min_x, 0.9);
+  EXPECT_LE(max_x - min_x, 1.1 + 1e-9);
+  EXPECT_GT(max_y - min_y, 0.2);
+  EXPECT_LE(max_y - min_y, 0.3 + 1e-9);
 }
 
-TEST(Launcher, AimedServeMatchesClosedFormFlightTime) {
-  const auto s = sc();
-  BallisticBall ball("ball", s.scenario.world());
-  Launcher launcher("launcher", s.scenario, ball);
-  RngStream rng(1, "launcher", "serve", 0);
-  const auto serve = launcher.sample(rng);
-  ball.launch(0.0, serve.p0, serve.v0);
-  const Advance a = ball.advanceTo(secondsToNs(3.0));
-  ASSERT_TRUE(a.state_event);
-  EXPECT_NEAR(a.t_event_s, serve.flight_time_s, 1e-12);
-  EXPECT_NEAR(ball.position(a.t_event_s)[0], serve.aim[0], 1e-12);
-  EXPECT_NEAR(ball.position(a.t_event_s)[1], serve.aim[1], 1e-12);
+// UNIFORM_AREA aims by shooting through the ball's equations: with air drag and Magnus on, the
+// CVODE ball still lands on the aimed point.
+TEST(Launcher, AimedServesLandOnTheirAimWithDrag) {
+  const auto s = loadScenarioText(
+      "schema_version: 1\nlauncher { mode: UNIFORM_AREA }\n"
+      "world { ball_model { flight { drag_enabled: true magnus_enabled: true } } }\n", "aimed");
+  Simulation sim(simulationConfig(s.scenario, 2));
+  addWorld(sim, s);
+  auto& log = sim.add(std::make_unique<ContactLog>());
+  auto* launcher = dynamic_cast<Launcher*>(sim.find("launcher"));
+  ASSERT_NE(launcher, nullptr);
+  for (std::uint32_t t = 0; t < 20; ++t) {
+    proto::TrialRecord rec;
+    log.contacts.clear();
+    log.handled_at.clear();
+    sim.runTrial(t, rec);
+    RngStream rng(2, "launcher", "serve", t);  // the trial's own stream, replayed
+    const auto serve = launcher->sample(rng);
+    ASSERT_FALSE(log.contacts.empty());
+    EXPECT_NEAR(log.contacts.front().px(), serve.bounce_W.x(), 1e-5);
+    EXPECT_NEAR(log.contacts.front().py(), serve.bounce_W.y(), 1e-5);
+    EXPECT_NEAR(log.contacts.front().t_s(), serve.time_to_bounce_s, 1e-6);
+  }
 }
 
 // The referee's rules, fed scripted contacts.
