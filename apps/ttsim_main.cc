@@ -15,6 +15,7 @@
 
 #include "apps/builder.h"
 #include "apps/primitive_run.h"
+#include "apps/report.h"
 #include "engine/plugin_registry.h"
 #include "engine/progress.h"
 #include "engine/study.h"
@@ -62,6 +63,7 @@ struct RunArgs {
   unsigned threads = 1;
   std::string resume;
   bool quiet = false;
+  bool report = false;
 };
 
 std::string stemOf(const std::string& path) {
@@ -70,7 +72,34 @@ std::string stemOf(const std::string& path) {
   return dot == std::string::npos ? b : b.substr(0, dot);
 }
 
+int cmdRunStudy(const RunArgs& a);
+
+// `run --report`: report.html in each output folder once the runs have finished.
 int cmdRun(const RunArgs& a) {
+  const int rc = cmdRunStudy(a);
+  if (rc != kExitOk || !a.report) return rc;
+  std::vector<std::string> dirs;
+  if (!a.resume.empty()) {
+    dirs.push_back(a.resume);
+  } else if (a.scenarios.size() > 1) {
+    for (std::size_t i = 0; i < a.scenarios.size(); ++i) {
+      std::string label = stemOf(a.scenarios[i]);
+      for (std::size_t j = 0; j < i; ++j) {
+        if (stemOf(a.scenarios[j]) == stemOf(a.scenarios[i])) {
+          label += "-" + std::to_string(i + 1);
+          break;
+        }
+      }
+      dirs.push_back(a.out + "/" + label);
+    }
+  } else {
+    dirs.push_back(a.out);
+  }
+  for (const auto& d : dirs) std::printf("report %s\n", app::writeReport(d).c_str());
+  return kExitOk;
+}
+
+int cmdRunStudy(const RunArgs& a) {
   const bool tty = !a.quiet && ::isatty(STDOUT_FILENO);
   const auto build = app::simulationBuilder();
   if (!a.resume.empty()) {
@@ -264,6 +293,11 @@ int cmdMerge(const std::string& dir) {
   return kExitOk;
 }
 
+int cmdReport(const std::string& dir) {
+  std::printf("wrote %s\n", app::writeReport(dir).c_str());
+  return kExitOk;
+}
+
 int cmdReplay(const std::string& log) {
   const auto r = replayLog(log, app::simulationBuilder(), app::validationEnv());
   std::printf("%s: %s\n", log.c_str(), r.message.c_str());
@@ -304,6 +338,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 256u));
   run->add_option("--resume", ra.resume, "continue the killed study in this folder");
   run->add_flag("--quiet", ra.quiet, "no progress bar");
+  run->add_flag("--report", ra.report, "write OUT/report.html after the run (as `ttsim report OUT`)");
 
   std::string replay_log;
   auto* replay = app.add_subcommand("replay", "re-run a log and check it bit for bit (exit 0 identical, 1 diverged)");
@@ -331,6 +366,11 @@ int main(int argc, char** argv) {
   std::string merge_dir;
   auto* merge = app.add_subcommand("merge", "aggregate a sweep folder into merged.csv / merged.json");
   merge->add_option("dir", merge_dir, "sweep folder")->required();
+
+  std::string report_dir;
+  auto* report = app.add_subcommand(
+      "report", "write RUN_DIR/report.html: a self-contained HTML study report (exit 2 on a bad RUN_DIR)");
+  report->add_option("run_dir", report_dir, "a run, seeds (seed-N/) or primitive-study folder")->required();
 
   std::string plugins_footer = "Built-in plugins:";
   for (const auto& [k, v] : plugins::builtinRegistry().list()) plugins_footer += "\n  " + k + "  " + v;
@@ -363,10 +403,14 @@ int main(int argc, char** argv) {
       return cmdSweep(sa, argv[0]);
     }
     if (*merge) return cmdMerge(merge_dir);
+    if (*report) return cmdReport(report_dir);
     std::fputs(app.help().c_str(), stdout);
     return kExitOk;
   } catch (const ScenarioError& e) {
     std::fprintf(stderr, "%s\n", e.what());
+    return kExitBadInput;
+  } catch (const app::ReportInputError& e) {
+    std::fprintf(stderr, "report: %s\n", e.what());
     return kExitBadInput;
   } catch (const CLI::ValidationError& e) {
     std::fprintf(stderr, "%s\n", e.what());

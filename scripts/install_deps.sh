@@ -11,7 +11,10 @@ pkgs=(
   libcli11-dev libssl-dev
   clang libclang-rt-14-dev
   slurm-wlm munge
+  chromium   # the report's browser tests (tests/viewer), driven by playwright-core
 )
+# The report viewer's npm build (viewer/): Debian's Node.js and npm, only where no node is set up.
+command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,179 @@
+// Opens one report.html from a file:// URL in headless Chromium and checks it against the run
+// folder it was made from (trials.csv, result.json, and the log as dumped by viewer_log_dump).
+//
+// usage: node report_test.mjs VIEWER_DIR CHROMIUM CASE KIND RUN_DIR DUMP_JSON SHOT_DIR
+//   KIND: run | seeds | primitive. DUMP_JSON: viewer_log_dump output of the (first) run's log,
+//   or "-" for a primitive study. Prints one line per failed check; exit 0 if all passed.
+import { createRequire } from 'node:module';
+import { existsSync, readFileSync, readdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { join } from 'node:path';
+import { tmpdir } from 'node:os';
+import { pathToFileURL } from 'node:url';
+
+const [viewerDir, chromium, caseName, kind, runDir, dumpPath, shotDir] = process.argv.slice(2);
+const require = createRequire(join(viewerDir, 'node_modules', 'x.js'));
+const { chromium: pw } = require('playwright-core');
+
+const failures = [];
+function check(cond, what) {
+  if (!cond) failures.push(`${caseName}: ${what}`);
+}
+
+// trials.csv: rows, and how many have a serve / return landing point.
+function csvFacts(dir) {
+  const lines = readFileSync(join(dir, 'trials.csv'), 'utf8').trim().split('\n');
+  const head = lines[0].split(',');
+  const rows = lines.slice(1).map((l) => l.split(','));
+  const col = (name) => head.indexOf(name);
+  return {
+    rows: rows.length,
+    serve: rows.filter((r) => r[col('serve_landing_x_m')] !== '').length,
+    ret: rows.filter((r) => r[col('return_landing_x_m')] !== '').length,
+    phases: [...new Set(rows.map((r) => r[col('phase')]))],
+  };
+}
+
+const userDir = mkdtempSync(join(tmpdir(), 'ttsim-viewer-chromium-'));
+// A fresh, empty profile for every run (launchPersistentContext passes it as --user-data-dir).
+const browser = await pw.launchPersistentContext(userDir, {
+  executablePath: chromium,
+  viewport: { width: 1300, height: 900 },
+  headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync',
+    // WebGL on the CPU (SwiftShader): the replay is drawn even without a GPU.
+    '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+});
+try {
+  const page = await browser.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
+  const requests = [];
+  page.on('request', (r) => { if (!/^(file|data|blob):/.test(r.url())) requests.push(r.url()); });
+  await page.goto(pathToFileURL(join(runDir, 'report.html')).href, { waitUntil: 'load' });
+  await page.waitForFunction(() => window.ttsimReport && window.ttsimReport.ready, null, { timeout: 10000 });
+  const st = await page.evaluate(() => ({
+    errors: window.ttsimReport.errors,
+    charts: Object.fromEntries(Object.entries(window.ttsimReport.charts).map(([k, v]) => [k, { points: v.points, seeds: v.seeds, series: v.plot.series.length }])),
+    maps: window.ttsimReport.maps,
+    usage: window.ttsimReport.usage,
+    hasReplay: !!(window.ttsimReport.replay && window.ttsimReport.replay.entries.length),
+    webgl: !!(window.ttsimReport.replay && window.ttsimReport.replay.webgl),
+    serveDots: document.querySelectorAll('#maps-body circle.pt-serve').length,
+    returnDots: document.querySelectorAll('#maps-body rect.pt-return').length,
+    absent: [...document.querySelectorAll('.absent')].map((e) => e.textContent),
+    options: document.querySelectorAll('#replay-trial option').length,
+    plots: [...document.querySelectorAll('.study-plot')].map((e) => ({ file: e.dataset.file, shapes: e.querySelectorAll('svg *').length })),
+    csvTables: [...document.querySelectorAll('table.csv')].map((e) => ({ file: e.dataset.file, rows: Number(e.dataset.rows) })),
+    paper: document.querySelector('#paper-table') ? document.querySelector('#paper-table').textContent : '',
+  }));
+  check(st.errors.length === 0, `page script errors: ${st.errors.join('; ')}`);
+
+  if (kind === 'run' || kind === 'seeds') {
+    const dirs = kind === 'seeds'
+      ? readdirSync(runDir).filter((d) => /^seed-\d+$/.test(d)).sort().map((d) => join(runDir, d))
+      : [runDir];
+    const facts = dirs.map(csvFacts);
+    const trials = Math.max(...facts.map((f) => f.rows));
+    for (const id of ['curve-success', 'curve-error']) {
+      const c = st.charts[id];
+      check(c, `chart ${id} missing`);
+      if (!c) continue;
+      check(c.points === trials, `chart ${id}: ${c.points} points, trials.csv has ${trials} trials`);
+      check(c.seeds === dirs.length, `chart ${id}: ${c.seeds} seeds, folder has ${dirs.length}`);
+      // x, then per phase the mean (+ two band edges with several seeds).
+      const perPhase = dirs.length > 1 ? 3 : 1;
+      check(c.series === 1 + perPhase * facts[0].phases.length,
+        `chart ${id}: ${c.series} series for ${facts[0].phases.length} phase(s) and ${dirs.length} seed(s)`);
+    }
+    const serve = facts.reduce((a, f) => a + f.serve, 0);
+    const ret = facts.reduce((a, f) => a + f.ret, 0);
+    check(st.serveDots === serve, `map: ${st.serveDots} serve points, trials.csv has ${serve} serve landings`);
+    check(st.returnDots === ret, `map: ${st.returnDots} return points, trials.csv has ${ret} return landings`);
+    check(st.maps.colourBy === 'outcome' || st.maps.colourBy === 'primitive', 'map: colouring not set');
+    if (st.maps.colourBy === 'outcome') {
+      check(st.absent.some((t) => t.includes('Fig. 10') && t.includes('<agent>.primitive')),
+        'map: the page does not say that the primitive data is absent');
+      check(st.absent.some((t) => t.startsWith('Primitive usage: no trial records')), 'usage: absence not stated');
+    }
+    check(st.paper.includes('—'), 'paper table: expected "—" for a scenario the paper has no numbers for');
+
+    // The replay: one option per traced trial of the log; the ball at each contact's exact
+    // time is at the recorded contact position.
+    const dump = JSON.parse(readFileSync(dumpPath, 'utf8'));
+    const traced = dump.trials.filter((t) => t.traced);
+    const expectOptions = kind === 'seeds' ? null : traced.length;
+    if (expectOptions !== null) check(st.options === expectOptions, `replay: ${st.options} trials to choose, log has ${expectOptions} traced`);
+    check(st.hasReplay === traced.length > 0, 'replay: presence does not match the log');
+    check(st.webgl, 'replay: WebGL did not start, the 3-D view is not drawn');
+    let contactsChecked = 0;
+    if (kind === 'run') {
+      for (let k = 0; k < traced.length; ++k) {
+        const tr = traced[k];
+        await page.selectOption('#replay-trial', String(k));
+        const res = await page.evaluate((contacts) => {
+          const r = window.ttsimReport.replay;
+          return { trial: r.entry.trace.trial, at: contacts.map((c) => { r.setTime(c.t); return { t: r.t, p: r.ballMeshPosition(), readout: document.getElementById('replay-readout').textContent, racket: r.racket }; }) };
+        }, tr.contact);
+        check(res.trial === tr.i, `replay option ${k}: shows trial ${res.trial}, expected ${tr.i}`);
+        tr.contact.forEach((c, j) => {
+          const got = res.at[j];
+          const d = Math.hypot(got.p[0] - c.p[0], got.p[1] - c.p[1], got.p[2] - c.p[2]);
+          check(got.t === c.t && d <= 1e-12, `trial ${tr.i} contact ${j} (${c.surface} @ ${c.t} s): ball at (${got.p}) at t=${got.t}, recorded (${c.p}), off by ${d} m`);
+          check(got.readout.includes(`at contact with ${c.surface}`), `trial ${tr.i} contact ${j}: read-out does not name the contact`);
+          if (c.surface === 'RACKET' && tr.racket.length) {
+            check(got.racket && Math.hypot(got.racket.p[0] - c.p[0], got.racket.p[1] - c.p[1], got.racket.p[2] - c.p[2]) < 0.1,
+              `trial ${tr.i}: racket not at the ball at the racket contact`);
+          }
+          ++contactsChecked;
+        });
+      }
+      check(contactsChecked > 0, 'replay: the log has no contacts to check');
+      // Play advances frames and time; scrubbing moves to the slider's time.
+      await page.selectOption('#replay-trial', '0');
+      const t0 = await page.evaluate(() => window.ttsimReport.replay.t);
+      await page.click('#replay-play');
+      await page.waitForFunction(() => window.ttsimReport.replay.frame >= 10, null, { timeout: 10000 });
+      await page.click('#replay-play');
+      const played = await page.evaluate(() => ({ t: window.ttsimReport.replay.t, frame: window.ttsimReport.replay.frame, playing: window.ttsimReport.replay.playing }));
+      check(played.frame >= 10 && played.t > t0 && !played.playing, `replay: play/pause did not advance (${JSON.stringify(played)})`);
+      await page.$eval('#replay-scrub', (e) => { e.value = '500'; e.dispatchEvent(new Event('input')); });
+      const scrub = await page.evaluate(() => { const r = window.ttsimReport.replay; return { t: r.t, mid: r.t0 + 0.5 * (r.t1 - r.t0) }; });
+      check(Math.abs(scrub.t - scrub.mid) < 1e-9, `replay: scrub to the middle gave t=${scrub.t}, expected ${scrub.mid}`);
+      // Screenshot of the replay at the first contact of the first traced trial.
+      const first = traced[0].contact[0];
+      if (first) await page.evaluate((t) => window.ttsimReport.replay.setTime(t), first.t);
+    }
+    await page.locator('#replay').screenshot({ path: join(shotDir, `${caseName}-replay.png`) });
+    await page.locator('#curves').screenshot({ path: join(shotDir, `${caseName}-curves.png`) });
+    await page.locator('#maps').screenshot({ path: join(shotDir, `${caseName}-maps.png`) });
+    if (!failures.length) console.log(`${caseName}: ${trials} trials x ${dirs.length} seed(s), ${serve} map points, ${contactsChecked} contacts checked`);
+  } else if (kind === 'primitive') {
+    const result = JSON.parse(readFileSync(join(runDir, 'result.json'), 'utf8'));
+    const svgs = result.file.filter((f) => f.endsWith('.svg'));
+    const csvs = result.file.filter((f) => f.endsWith('.csv'));
+    check(st.plots.length === svgs.length, `study: ${st.plots.length} plots embedded, result.json lists ${svgs.length} SVGs`);
+    for (const p of st.plots) check(svgs.includes(p.file) && p.shapes > 10, `study plot ${p.file}: missing or empty (${p.shapes} shapes)`);
+    check(st.csvTables.length === csvs.length, `study: ${st.csvTables.length} tables, result.json lists ${csvs.length} CSVs`);
+    for (const t of st.csvTables) {
+      const n = readFileSync(join(runDir, t.file), 'utf8').trim().split('\n').length - 1;
+      check(t.rows === n, `study table ${t.file}: says ${t.rows} rows, the file has ${n}`);
+    }
+    check(Object.keys(st.charts).length === 0, 'study: a primitive study has no learning curves');
+    check(st.absent.some((t) => t.startsWith('No trial records: this run has no learning curves')), 'study: curves absence not stated');
+    check(st.absent.some((t) => t.startsWith('No trial records: nothing to replay')), 'study: replay absence not stated');
+    check(!st.paper.includes('no numbers'), 'study: the paper\'s numbers for this study are missing');
+    await page.locator('#studies').screenshot({ path: join(shotDir, `${caseName}-studies.png`) });
+    await page.locator('#paper').screenshot({ path: join(shotDir, `${caseName}-paper.png`) });
+    if (!failures.length) console.log(`${caseName}: ${svgs.length} plots, ${csvs.length} tables`);
+  }
+  await page.screenshot({ path: join(shotDir, `${caseName}-page.png`), fullPage: true });
+  check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);
+  check(requests.length === 0, `network requests at view time: ${requests.join(', ')}`);
+} finally {
+  await browser.close();
+  rmSync(userDir, { recursive: true, force: true });
+}
+for (const f of failures) console.log(`FAIL ${f}`);
+process.exit(failures.length ? 1 : 0);

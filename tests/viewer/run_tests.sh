@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Browser tests of `ttsim report` (issue 9), run by ctest as viewer_report_browser.
+#
+# usage: run_tests.sh TTSIM LOG_DUMP VIEWER_DIR ARTIFACT_DIR SOURCE_DIR CHROMIUM
+# Makes a default run, a three-seed run and a primitive study with TTSIM, writes their reports,
+# checks the CLI contract of `ttsim report` (bad folders exit 2 naming the file; the same folder
+# gives the same bytes), then opens each page in headless Chromium (report_test.mjs).
+# Screenshots are kept in ARTIFACT_DIR. Quiet unless something fails.
+set -euo pipefail
+ttsim=$1 dump=$2 viewer=$3 art=$4 src=$5 chromium=${6:-/usr/bin/chromium}
+here=$(cd "$(dirname "$0")" && pwd)
+[[ -x $chromium ]] || { echo "FAIL: no Chromium at '$chromium' (scripts/install_deps.sh installs it)"; exit 1; }
+[[ -d $viewer/node_modules/playwright-core ]] || { echo "FAIL: $viewer/node_modules has no playwright-core (build the viewer_npm target)"; exit 1; }
+work=$(mktemp -d "${TMPDIR:-/tmp}/ttsim-viewer-test.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+rm -rf "$art" && mkdir -p "$art"
+fail=0
+quiet() { local log=$work/cmd.log; if ! "$@" >"$log" 2>&1; then echo "FAIL: $*"; cat "$log"; return 1; fi; }
+
+# Runs.
+quiet "$ttsim" run --out "$work/default" --quiet --report
+quiet "$ttsim" run --seeds 1-3 --trials 30 --out "$work/seeds" --quiet
+quiet "$ttsim" report "$work/seeds"
+quiet "$ttsim" run "$src/scenarios/paper/primitives_table2.pbtxt" --out "$work/table2" --quiet --report
+quiet "$ttsim" run "$src/scenarios/paper/primitives_fig4.pbtxt" --out "$work/fig4" --quiet
+quiet "$ttsim" report "$work/fig4"
+
+# Same folder, same bytes.
+cp "$work/default/report.html" "$work/first.html"
+quiet "$ttsim" report "$work/default"
+cmp -s "$work/first.html" "$work/default/report.html" || { echo "FAIL: report.html differs between two reports of one run"; fail=1; }
+
+# A bad RUN_DIR: exit 2 and a message naming the file.
+expect_bad() {  # DIR PATTERN
+  local rc=0
+  "$ttsim" report "$1" >"$work/out" 2>"$work/err" || rc=$?
+  if [[ $rc -ne 2 ]] || ! grep -q -- "$2" "$work/err"; then
+    echo "FAIL: ttsim report $1: exit $rc, stderr '$(cat "$work/err")', expected 2 and '$2'"; fail=1
+  fi
+}
+expect_bad "$work/nonexistent" "$work/nonexistent: not a folder"
+mkdir -p "$work/empty"
+expect_bad "$work/empty" "$work/empty/summary.json: cannot read"
+mkdir -p "$work/broken" && cp "$work/default/manifest.json" "$work/default/log.ttlog" "$work/broken/"
+echo '{"success_rate": "high"' > "$work/broken/summary.json"
+expect_bad "$work/broken" "$work/broken/summary.json: not a valid ttsim.proto.Summary JSON file"
+mkdir -p "$work/nolog" && cp "$work/default/manifest.json" "$work/default/summary.json" "$work/nolog/"
+expect_bad "$work/nolog" "$work/nolog/log.ttlog: cannot read"
+
+# The pages, in the browser.
+"$dump" "$work/default/log.ttlog" > "$work/default.dump.json"
+"$dump" "$work/seeds/seed-1/log.ttlog" > "$work/seeds.dump.json"
+node "$here/report_test.mjs" "$viewer" "$chromium" default run "$work/default" "$work/default.dump.json" "$art" || fail=1
+node "$here/report_test.mjs" "$viewer" "$chromium" seeds seeds "$work/seeds" "$work/seeds.dump.json" "$art" || fail=1
+node "$here/report_test.mjs" "$viewer" "$chromium" table2 primitive "$work/table2" - "$art" || fail=1
+node "$here/report_test.mjs" "$viewer" "$chromium" fig4 primitive "$work/fig4" - "$art" || fail=1
+exit $fail
