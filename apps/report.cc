@@ -88,6 +88,20 @@ std::vector<std::pair<std::uint64_t, std::string>> seedDirs(const std::string& d
   return out;
 }
 
+// Subfolders, by name.
+std::vector<std::string> subDirs(const std::string& dir) {
+  std::vector<std::string> out;
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return out;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name != "." && name != ".." && isDir(dir + "/" + name)) out.push_back(name);
+  }
+  ::closedir(d);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Text: HTML and JSON
 
@@ -433,7 +447,8 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
   return out;
 }
 
-std::string csvTable(const std::string& name, const std::string& text) {
+std::string csvTable(const std::string& name, const std::string& text,
+                     std::size_t max_rows = kMaxCsvRows) {
   std::istringstream in(text);
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) {
@@ -443,19 +458,19 @@ std::string csvTable(const std::string& name, const std::string& text) {
   o << "<h3>" << html(name) << "</h3>";
   if (lines.empty()) return o.str() + "<p class=\"absent\">empty file</p>";
   const std::size_t rows = lines.size() - 1;
-  if (rows > kMaxCsvRows) {
-    o << "<p class=\"note\">First " << kMaxCsvRows << " of " << rows << " rows; the whole table is "
+  if (rows > max_rows) {
+    o << "<p class=\"note\">First " << max_rows << " of " << rows << " rows; the whole table is "
       << html(name) << " in the run folder.</p>";
   }
-  o << "<table class=\"csv\" data-file=\"" << html(name) << "\" data-rows=\"" << rows << "\"><tr>";
+  o << "<div class=\"csv-wrap\"><table class=\"csv\" data-file=\"" << html(name) << "\" data-rows=\"" << rows << "\"><tr>";
   for (const auto& h : splitCsvLine(lines[0])) o << "<th>" << html(h) << "</th>";
   o << "</tr>";
-  for (std::size_t i = 1; i < lines.size() && i <= kMaxCsvRows; ++i) {
+  for (std::size_t i = 1; i < lines.size() && i <= max_rows; ++i) {
     o << "<tr>";
     for (const auto& c : splitCsvLine(lines[i])) o << "<td>" << html(c) << "</td>";
     o << "</tr>";
   }
-  o << "</table>";
+  o << "</table></div>";
   return o.str();
 }
 
@@ -637,23 +652,39 @@ std::string buildReportHtml(const std::string& run_dir_in) {
   } else if (isFile(run_dir + "/summary.json")) {
     kind = "run";
     runs.push_back(readRun(run_dir, /*need_log=*/true));
+  } else if (isFile(run_dir + "/merged.csv")) {
+    // A merged sweep: its runs differ in their settings, so they are not pooled into curves;
+    // the page shows the merged table, and each run has its own report.
+    kind = "sweep";
+    const auto ids = subDirs(run_dir + "/runs");
+    if (ids.empty()) throw ReportInputError(run_dir + "/runs: no run folders in this sweep");
+    runs.push_back(readRun(run_dir + "/runs/" + ids.front(), /*need_log=*/false));
   } else {
     const auto seeds = seedDirs(run_dir);
     if (seeds.empty()) {
       throw ReportInputError(run_dir + "/summary.json: cannot read (missing); " + run_dir +
-                             " is not a run folder (expected summary.json, result.json or seed-N/ subfolders)");
+                             " is not a run folder (expected summary.json, result.json, merged.csv "
+                             "or seed-N/ subfolders)");
     }
     kind = "seeds";
     for (const auto& [seed, name] : seeds) runs.push_back(readRun(run_dir + "/" + name, true));
   }
   const LoadedScenario sc = scenarioOf(runs.front());
-  const std::string scenario_name =
-      sc.scenario.name().empty() ? runs.front().summary.scenario() : sc.scenario.name();
+  const std::string scenario_name = kind == "sweep" ? "sweep of " + sc.scenario.name()
+                                    : sc.scenario.name().empty() ? runs.front().summary.scenario()
+                                                                 : sc.scenario.name();
 
   // Static sections, rendered here; charts, maps and the replay are drawn by the page script.
   std::ostringstream body;
   body << "<section id=\"summary\"><h2>Summary</h2>";
-  if (kind == "seeds") {
+  if (kind == "sweep") {
+    body << "<p>A sweep over scenario <b>" << html(sc.scenario.name()) << "</b>: its runs differ in their "
+         << "settings, so they are not pooled here. Each run is a folder under runs/ with its own report "
+         << "(<code>ttsim report DIR/runs/&lt;id&gt;</code>). The manifest below is that of the first run, "
+         << html(runs.front().dir.substr(run_dir.size() + 1)) << ".</p>"
+         << csvTable("merged.csv", readFile(run_dir + "/merged.csv"), 1000);
+    runs.front().trials.clear();
+  } else if (kind == "seeds") {
     body << "<p>" << runs.size() << " seeds of scenario <b>" << html(scenario_name) << "</b>.</p>"
          << seedsSummary(runs);
   } else {
@@ -665,7 +696,8 @@ std::string buildReportHtml(const std::string& run_dir_in) {
     }
   }
   body << "</section>";
-  body << paperSection(scenario_name, runs, has_study ? &study : nullptr);
+  body << paperSection(scenario_name, kind == "sweep" ? std::vector<RunData>{} : runs,
+                       has_study ? &study : nullptr);
   body << "<section id=\"curves\"><h2>Learning curves</h2><div id=\"curves-body\"></div></section>"
        << "<section id=\"maps\"><h2>Hitting manifold (the paper's Fig. 10)</h2><div id=\"maps-body\"></div></section>"
        << "<section id=\"usage\"><h2>Primitive usage and pruning</h2><div id=\"usage-body\"></div></section>";

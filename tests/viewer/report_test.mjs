@@ -2,7 +2,7 @@
 // folder it was made from (trials.csv, result.json, and the log as dumped by viewer_log_dump).
 //
 // usage: node report_test.mjs VIEWER_DIR CHROMIUM CASE KIND RUN_DIR DUMP_JSON SHOT_DIR
-//   KIND: run | seeds | primitive. DUMP_JSON: viewer_log_dump output of the (first) run's log,
+//   KIND: run | seeds | primitive | sweep. DUMP_JSON: viewer_log_dump output of the (first) run's log,
 //   or "-" for a primitive study. Prints one line per failed check; exit 0 if all passed.
 import { createRequire } from 'node:module';
 import { existsSync, readFileSync, readdirSync, mkdtempSync, rmSync } from 'node:fs';
@@ -167,6 +167,16 @@ try {
     await page.locator('#studies').screenshot({ path: join(shotDir, `${caseName}-studies.png`) });
     await page.locator('#paper').screenshot({ path: join(shotDir, `${caseName}-paper.png`) });
     if (!failures.length) console.log(`${caseName}: ${svgs.length} plots, ${csvs.length} tables`);
+  }
+  if (kind === 'sweep') {
+    const n = readFileSync(join(runDir, 'merged.csv'), 'utf8').trim().split('\n').length - 1;
+    const t = st.csvTables.find((x) => x.file === 'merged.csv');
+    check(t && t.rows === n, `sweep: merged table ${t ? t.rows : 'missing'} rows, merged.csv has ${n}`);
+    const shown = await page.evaluate(() => document.querySelectorAll('table.csv[data-file="merged.csv"] tr').length - 1);
+    check(shown === n, `sweep: ${shown} rows drawn of ${n}`);
+    check(st.absent.filter((x) => x.startsWith('This folder is a sweep')).length === 4, 'sweep: sections do not say why they are empty');
+    check(Object.keys(st.charts).length === 0 && !st.hasReplay, 'sweep: pooled curves or replay drawn');
+    if (!failures.length) console.log(`${caseName}: ${n} merged rows`);
   }
   await page.screenshot({ path: join(shotDir, `${caseName}-page.png`), fullPage: true });
   check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);

@@ -2,7 +2,7 @@
 # Browser tests of `ttsim report` (issue 9), run by ctest as viewer_report_browser.
 #
 # usage: run_tests.sh TTSIM LOG_DUMP VIEWER_DIR ARTIFACT_DIR SOURCE_DIR CHROMIUM
-# Makes a default run, a three-seed run and a primitive study with TTSIM, writes their reports,
+# Makes a default run, a three-seed run, two primitive studies and a small sweep with TTSIM, writes their reports,
 # checks the CLI contract of `ttsim report` (bad folders exit 2 naming the file; the same folder
 # gives the same bytes), then opens each page in headless Chromium (report_test.mjs).
 # Screenshots are kept in ARTIFACT_DIR. Quiet unless something fails.
@@ -24,6 +24,9 @@ quiet "$ttsim" report "$work/seeds"
 quiet "$ttsim" run "$src/scenarios/paper/primitives_table2.pbtxt" --out "$work/table2" --quiet --report
 quiet "$ttsim" run "$src/scenarios/paper/primitives_fig4.pbtxt" --out "$work/fig4" --quiet
 quiet "$ttsim" report "$work/fig4"
+quiet "$ttsim" sweep "$src/scenarios/sweeps/restitution.pbtxt" --local --out "$work/sweep" --quiet
+quiet "$ttsim" merge "$work/sweep"
+quiet "$ttsim" report "$work/sweep"
 
 # Same folder, same bytes.
 cp "$work/default/report.html" "$work/first.html"
@@ -47,11 +50,13 @@ expect_bad "$work/broken" "$work/broken/summary.json: not a valid ttsim.proto.Su
 mkdir -p "$work/nolog" && cp "$work/default/manifest.json" "$work/default/summary.json" "$work/nolog/"
 expect_bad "$work/nolog" "$work/nolog/log.ttlog: cannot read"
 
-# The pages, in the browser.
+# The page's curve arithmetic, then the pages in the browser.
+node "$here/curves_test.mjs" "$src" || fail=1
 "$dump" "$work/default/log.ttlog" > "$work/default.dump.json"
 "$dump" "$work/seeds/seed-1/log.ttlog" > "$work/seeds.dump.json"
 node "$here/report_test.mjs" "$viewer" "$chromium" default run "$work/default" "$work/default.dump.json" "$art" || fail=1
 node "$here/report_test.mjs" "$viewer" "$chromium" seeds seeds "$work/seeds" "$work/seeds.dump.json" "$art" || fail=1
 node "$here/report_test.mjs" "$viewer" "$chromium" table2 primitive "$work/table2" - "$art" || fail=1
 node "$here/report_test.mjs" "$viewer" "$chromium" fig4 primitive "$work/fig4" - "$art" || fail=1
+node "$here/report_test.mjs" "$viewer" "$chromium" sweep sweep "$work/sweep" - "$art" || fail=1
 exit $fail

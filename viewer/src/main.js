@@ -91,6 +91,16 @@ function main() {
   const node = document.getElementById('ttsim-data');
   const data = JSON.parse(node.textContent);
   state.data = data;
+  if (data.kind === 'sweep') {
+    for (const id of ['curves-body', 'maps-body', 'usage-body', 'replay-body']) {
+      absent(document.getElementById(id), 'This folder is a sweep: its runs differ in their settings and are ' +
+        'not pooled. Learning curves, maps, primitive usage and replays are in each run\'s own report ' +
+        '(ttsim report DIR/runs/<id>).');
+    }
+    state.ready = true;
+    document.body.setAttribute('data-ready', '1');
+    return;
+  }
   const steps = [
     ['curves', () => sectionCurves(data)],
     ['maps', () => { state.maps = drawMaps(document.getElementById('maps-body'), data); }],

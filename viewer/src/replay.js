@@ -14,7 +14,10 @@ import {
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
-const kSurfaceColours = { TABLE: 0xffffff, NET: 0x333333, FLOOR: 0x8b5a2b, RACKET: 0xe74c3c };
+// Contact markers, by the surface hit (messages.proto Surface).
+export const kSurfaceColours = {
+  TABLE_ROBOT_SIDE: 0xf1c40f, TABLE_OPPONENT_SIDE: 0x2ecc71, NET: 0x9b59b6, FLOOR: 0x8b5a2b, RACKET: 0xe74c3c,
+};
 
 function hermite(k0, k1, t) {
   const h = k1.t - k0.t;
@@ -142,6 +145,16 @@ export class Replay {
     parent.appendChild(this.view);
     this.readout = el('div', { id: 'replay-readout' });
     parent.appendChild(this.readout);
+    const legend = el('div', { class: 'legend' });
+    for (const [name, colour] of Object.entries(kSurfaceColours)) {
+      const span = el('span');
+      const i = el('i');
+      i.style.background = '#' + colour.toString(16).padStart(6, '0');
+      span.append(i, document.createTextNode(`contact: ${name}`));
+      legend.appendChild(span);
+    }
+    legend.appendChild(el('span', {}, 'orange: ball and its recorded path; grey block: the robot base (world origin). Drag to orbit, wheel to zoom.'));
+    parent.appendChild(legend);
   }
 
   buildScene() {
@@ -240,8 +253,10 @@ export class Replay {
       const path = new Line(new BufferGeometry().setFromPoints(pts), new LineBasicMaterial({ color: 0xff8c00 }));
       this.trialObjects.push(path);
       for (const c of this.contacts) {
-        const m = new Mesh(new SphereGeometry(0.018, 12, 8),
+        const m = new Mesh(new CylinderGeometry(0.045, 0.045, 0.004, 24),
           new MeshLambertMaterial({ color: kSurfaceColours[c.surface] ?? 0x00aa00 }));
+        // A flat disc on the surface (cylinder axis along z) marks where the ball touched it.
+        m.rotation.x = Math.PI / 2;
         m.position.set(c.p[0], c.p[1], c.p[2]);
         this.trialObjects.push(m);
       }
