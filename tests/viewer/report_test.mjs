@@ -6,12 +6,12 @@
 //   or "-" for a primitive study. Prints one line per failed check; exit 0 if all passed.
 import { createRequire } from 'node:module';
 import { existsSync, readFileSync, readdirSync, mkdtempSync, rmSync } from 'node:fs';
-import { join } from 'node:path';
+import { join, resolve } from 'node:path';
 import { tmpdir } from 'node:os';
 import { pathToFileURL } from 'node:url';
 
 const [viewerDir, chromium, caseName, kind, runDir, dumpPath, shotDir] = process.argv.slice(2);
-const require = createRequire(join(viewerDir, 'node_modules', 'x.js'));
+const require = createRequire(join(resolve(viewerDir), 'node_modules', 'x.js'));
 const { chromium: pw } = require('playwright-core');
 
 const failures = [];

@@ -180,10 +180,11 @@ export class Replay {
     this.scene = scene;
     const cam = new PerspectiveCamera(45, width / height, 0.05, 50);
     cam.up.set(0, 0, 1);
-    cam.position.set(2.6, 1.4, 0.6);
+    // From beside the table on the robot's right, high enough to see the whole flight.
+    cam.position.set(4.6, -0.5, 1.3);
     this.camera = cam;
     this.controls = new OrbitControls(cam, this.renderer.domElement);
-    this.controls.target.set(0, -(d + L / 2) + 0.4, topZ);
+    this.controls.target.set(0, -(d + L / 2) + 1.3, topZ - 0.3);
     this.controls.update();
     this.controls.addEventListener('change', () => this.render());
     scene.add(new AmbientLight(0xffffff, 0.75));
