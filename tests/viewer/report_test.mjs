@@ -1,23 +1,21 @@
 // Opens one report.html from a file:// URL in headless Chromium and checks it against the run
 // folder it was made from (trials.csv, result.json, and the log as dumped by viewer_log_dump).
 //
-// usage: node report_test.mjs VIEWER_DIR CHROMIUM CASE KIND RUN_DIR DUMP_JSON SHOT_DIR
-//   KIND: run | seeds | primitive | sweep. DUMP_JSON: viewer_log_dump output of the (first) run's log,
-//   or "-" for a primitive study. Prints one line per failed check; exit 0 if all passed.
+// usage: node report_test.mjs VIEWER_DIR CHROMIUM SHOT_DIR CASE KIND RUN_DIR DUMP_JSON [CASE ...]
+//   KIND: run | seeds | primitive | sweep. DUMP_JSON: viewer_log_dump output of the (first) run's
+//   log, or "-". One browser serves every case, each in a fresh page. Prints one line per failed
+//   check; exit 0 if all passed.
 import { createRequire } from 'node:module';
 import { existsSync, readFileSync, readdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { tmpdir } from 'node:os';
 import { pathToFileURL } from 'node:url';
 
-const [viewerDir, chromium, caseName, kind, runDir, dumpPath, shotDir] = process.argv.slice(2);
+const [viewerDir, chromium, shotDir, ...caseArgs] = process.argv.slice(2);
 const require = createRequire(join(resolve(viewerDir), 'node_modules', 'x.js'));
 const { chromium: pw } = require('playwright-core');
 
 const failures = [];
-function check(cond, what) {
-  if (!cond) failures.push(`${caseName}: ${what}`);
-}
 
 // trials.csv: rows, and how many have a serve / return landing point.
 function csvFacts(dir) {
@@ -44,7 +42,9 @@ const browser = await pw.launchPersistentContext(userDir, {
     // WebGL on the CPU (SwiftShader): the replay is drawn even without a GPU.
     '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
 });
-try {
+async function runCase(caseName, kind, runDir, dumpPath) {
+  const caseFailures = [];
+  const check = (cond, what) => { if (!cond) caseFailures.push(`${caseName}: ${what}`); };
   const page = await browser.newPage();
   const consoleErrors = [];
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
@@ -108,13 +108,14 @@ try {
     check(st.hasReplay === traced.length > 0, 'replay: presence does not match the log');
     check(st.webgl, 'replay: WebGL did not start, the 3-D view is not drawn');
     let contactsChecked = 0;
+    let racketChecked = 0;
     if (kind === 'run') {
       for (let k = 0; k < traced.length; ++k) {
         const tr = traced[k];
         await page.selectOption('#replay-trial', String(k));
         const res = await page.evaluate((contacts) => {
           const r = window.ttsimReport.replay;
-          return { trial: r.entry.trace.trial, at: contacts.map((c) => { r.setTime(c.t); return { t: r.t, p: r.ballMeshPosition(), readout: document.getElementById('replay-readout').textContent, racket: r.racket }; }) };
+          return { trial: r.entry.trace.trial, at: contacts.map((c) => { r.setTime(c.t); return { t: r.t, p: r.ballMeshPosition(), readout: document.getElementById('replay-readout').textContent, racket: r.racket, racketVisible: r.webgl ? r.racketMesh.visible : !!r.racket }; }) };
         }, tr.contact);
         check(res.trial === tr.i, `replay option ${k}: shows trial ${res.trial}, expected ${tr.i}`);
         tr.contact.forEach((c, j) => {
@@ -123,13 +124,20 @@ try {
           check(got.t === c.t && d <= 1e-12, `trial ${tr.i} contact ${j} (${c.surface} @ ${c.t} s): ball at (${got.p}) at t=${got.t}, recorded (${c.p}), off by ${d} m`);
           check(got.readout.includes(`at contact with ${c.surface}`), `trial ${tr.i} contact ${j}: read-out does not name the contact`);
           if (c.surface === 'RACKET' && tr.racket.length) {
-            check(got.racket && Math.hypot(got.racket.p[0] - c.p[0], got.racket.p[1] - c.p[1], got.racket.p[2] - c.p[2]) < 0.1,
-              `trial ${tr.i}: racket not at the ball at the racket contact`);
+            // The recorded racket sample at the contact time, from the log.
+            const rs = tr.racket.find((r) => r[0] === c.t);
+            check(rs && got.racket && got.racketVisible &&
+              Math.hypot(got.racket.p[0] - rs[1], got.racket.p[1] - rs[2], got.racket.p[2] - rs[3]) <= 1e-12 &&
+              Math.hypot(got.racket.p[0] - got.p[0], got.racket.p[1] - got.p[1], got.racket.p[2] - got.p[2]) <= 1e-12,
+              `trial ${tr.i}: racket (${got.racket && got.racket.p}) not with the ball (${got.p}) at the racket contact, recorded racket ${rs}`);
+            ++racketChecked;
           }
           ++contactsChecked;
         });
       }
       check(contactsChecked > 0, 'replay: the log has no contacts to check');
+      const racketContacts = traced.reduce((a, t) => a + (t.racket.length ? t.contact.filter((c) => c.surface === 'RACKET').length : 0), 0);
+      check(racketChecked === racketContacts, `replay: ${racketChecked} racket contacts checked of ${racketContacts}`);
       // Play advances frames and time; scrubbing moves to the slider's time.
       await page.selectOption('#replay-trial', '0');
       const t0 = await page.evaluate(() => window.ttsimReport.replay.t);
@@ -148,7 +156,7 @@ try {
     await page.locator('#replay').screenshot({ path: join(shotDir, `${caseName}-replay.png`) });
     await page.locator('#curves').screenshot({ path: join(shotDir, `${caseName}-curves.png`) });
     await page.locator('#maps').screenshot({ path: join(shotDir, `${caseName}-maps.png`) });
-    if (!failures.length) console.log(`${caseName}: ${trials} trials x ${dirs.length} seed(s), ${serve} map points, ${contactsChecked} contacts checked`);
+    if (!caseFailures.length) console.log(`${caseName}: ${trials} trials x ${dirs.length} seed(s), ${serve} map points, ${contactsChecked} contacts checked, ${racketChecked} with the racket`);
   } else if (kind === 'primitive') {
     const result = JSON.parse(readFileSync(join(runDir, 'result.json'), 'utf8'));
     const svgs = result.file.filter((f) => f.endsWith('.svg'));
@@ -166,7 +174,7 @@ try {
     check(!st.paper.includes('no numbers'), 'study: the paper\'s numbers for this study are missing');
     await page.locator('#studies').screenshot({ path: join(shotDir, `${caseName}-studies.png`) });
     await page.locator('#paper').screenshot({ path: join(shotDir, `${caseName}-paper.png`) });
-    if (!failures.length) console.log(`${caseName}: ${svgs.length} plots, ${csvs.length} tables`);
+    if (!caseFailures.length) console.log(`${caseName}: ${svgs.length} plots, ${csvs.length} tables`);
   }
   if (kind === 'sweep') {
     const n = readFileSync(join(runDir, 'merged.csv'), 'utf8').trim().split('\n').length - 1;
@@ -176,11 +184,23 @@ try {
     check(shown === n, `sweep: ${shown} rows drawn of ${n}`);
     check(st.absent.filter((x) => x.startsWith('This folder is a sweep')).length === 4, 'sweep: sections do not say why they are empty');
     check(Object.keys(st.charts).length === 0 && !st.hasReplay, 'sweep: pooled curves or replay drawn');
-    if (!failures.length) console.log(`${caseName}: ${n} merged rows`);
+    if (!caseFailures.length) console.log(`${caseName}: ${n} merged rows`);
   }
   await page.screenshot({ path: join(shotDir, `${caseName}-page.png`), fullPage: true });
   check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);
   check(requests.length === 0, `network requests at view time: ${requests.join(', ')}`);
+  await page.close();
+  failures.push(...caseFailures);
+}
+
+try {
+  for (let i = 0; i + 3 < caseArgs.length; i += 4) {
+    try {
+      await runCase(caseArgs[i], caseArgs[i + 1], caseArgs[i + 2], caseArgs[i + 3]);
+    } catch (e) {
+      failures.push(`${caseArgs[i]}: ${e.message}`);
+    }
+  }
 } finally {
   await browser.close();
   rmSync(userDir, { recursive: true, force: true });

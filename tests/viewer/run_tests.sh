@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Browser tests of `ttsim report` (issue 9), run by ctest as viewer_report_browser.
 #
-# usage: run_tests.sh TTSIM LOG_DUMP VIEWER_DIR ARTIFACT_DIR SOURCE_DIR CHROMIUM
+# usage: run_tests.sh TTSIM LOG_DUMP RACKET_FIXTURE VIEWER_DIR ARTIFACT_DIR SOURCE_DIR CHROMIUM
 # Makes a default run, a three-seed run, two primitive studies and a small sweep with TTSIM, writes their reports,
 # checks the CLI contract of `ttsim report` (bad folders exit 2 naming the file; the same folder
 # gives the same bytes), then opens each page in headless Chromium (report_test.mjs).
 # Screenshots are kept in ARTIFACT_DIR. Quiet unless something fails.
 set -euo pipefail
-ttsim=$1 dump=$2 viewer=$3 art=$4 src=$5 chromium=${6:-/usr/bin/chromium}
+ttsim=$1 dump=$2 fixture=$3 viewer=$4 art=$5 src=$6 chromium=${7:-/usr/bin/chromium}
 here=$(cd "$(dirname "$0")" && pwd)
 [[ -x $chromium ]] || { echo "FAIL: no Chromium at '$chromium' (scripts/install_deps.sh installs it)"; exit 1; }
 [[ -d $viewer/node_modules/playwright-core ]] || { echo "FAIL: $viewer/node_modules has no playwright-core (build the viewer_npm target)"; exit 1; }
@@ -24,6 +24,9 @@ quiet "$ttsim" report "$work/seeds"
 quiet "$ttsim" run "$src/scenarios/paper/primitives_table2.pbtxt" --out "$work/table2" --quiet --report
 quiet "$ttsim" run "$src/scenarios/paper/primitives_fig4.pbtxt" --out "$work/fig4" --quiet
 quiet "$ttsim" report "$work/fig4"
+# The racket path of the replay, on a fixture (no arm fills racket samples yet).
+quiet "$fixture" "$work/default" "$work/racket"
+quiet "$ttsim" report "$work/racket"
 quiet "$ttsim" sweep "$src/scenarios/sweeps/restitution.pbtxt" --local --out "$work/sweep" --quiet
 quiet "$ttsim" merge "$work/sweep"
 quiet "$ttsim" report "$work/sweep"
@@ -54,9 +57,12 @@ expect_bad "$work/nolog" "$work/nolog/log.ttlog: cannot read"
 node "$here/curves_test.mjs" "$src" || fail=1
 "$dump" "$work/default/log.ttlog" > "$work/default.dump.json"
 "$dump" "$work/seeds/seed-1/log.ttlog" > "$work/seeds.dump.json"
-node "$here/report_test.mjs" "$viewer" "$chromium" default run "$work/default" "$work/default.dump.json" "$art" || fail=1
-node "$here/report_test.mjs" "$viewer" "$chromium" seeds seeds "$work/seeds" "$work/seeds.dump.json" "$art" || fail=1
-node "$here/report_test.mjs" "$viewer" "$chromium" table2 primitive "$work/table2" - "$art" || fail=1
-node "$here/report_test.mjs" "$viewer" "$chromium" fig4 primitive "$work/fig4" - "$art" || fail=1
-node "$here/report_test.mjs" "$viewer" "$chromium" sweep sweep "$work/sweep" - "$art" || fail=1
+"$dump" "$work/racket/log.ttlog" > "$work/racket.dump.json"
+node "$here/report_test.mjs" "$viewer" "$chromium" "$art" \
+  default run "$work/default" "$work/default.dump.json" \
+  racket run "$work/racket" "$work/racket.dump.json" \
+  seeds seeds "$work/seeds" "$work/seeds.dump.json" \
+  table2 primitive "$work/table2" - \
+  fig4 primitive "$work/fig4" - \
+  sweep sweep "$work/sweep" - || fail=1
 exit $fail
