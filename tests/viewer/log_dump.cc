@@ -1,6 +1,7 @@
 // Test helper: prints what log.ttlog records, as JSON, for the browser tests to check the page
 // against the run itself (not against the page's own data): per trial its index, whether it
-// has a trace, and every recorded contact (exact time, surface, position) and racket sample.
+// has a trace, its metrics, and every recorded contact (exact time, surface, position) and
+// racket sample.
 //
 // usage: viewer_log_dump LOG    exit 0; 2 if the log cannot be read
 #include <charconv>
@@ -49,7 +50,11 @@ int main(int argc, char** argv) {
              ttsim::proto::Surface_Name(c.surface()) + "\",\"p\":[" + num(c.px()) + "," + num(c.py()) +
              "," + num(c.pz()) + "]}";
     }
-    out += "],\"racket\":[";
+    out += "],\"metric\":{";
+    for (int k = 0; k < t.metric_size(); ++k) {
+      out += (k ? "," : "") + std::string("\"") + t.metric(k).name() + "\":" + num(t.metric(k).value());
+    }
+    out += "},\"racket\":[";
     for (int k = 0; k < t.trace().racket_size(); ++k) {
       const auto& r = t.trace().racket(k);
       out += (k ? "," : "") + std::string("[") + num(r.t_s()) + "," + num(r.x()) + "," + num(r.y()) +

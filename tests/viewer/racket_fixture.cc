@@ -1,8 +1,10 @@
 // Test fixture for the replay's racket path, until the arm fills TrialTrace.racket: copies a
 // run folder and, in its log, gives the first traced trial racket samples. The racket follows
 // the ball's own samples, plus a sample exactly at the first contact, which becomes a RACKET
-// contact. The browser test then checks that the page puts racket and ball together at that
-// contact's time. Test data only: never a run's output.
+// contact. Every trial also gets a metric "fixture.primitive" (trial index mod 3), as a learning
+// agent would record the primitive it used. The browser test then checks that the page puts
+// racket and ball together at that contact's time and colours the map and counts usage by
+// primitive. Test data only: never a run's output.
 //
 // usage: viewer_racket_fixture IN_DIR OUT_DIR    exit 0; 2 on a bad IN_DIR
 #include <sys/stat.h>
@@ -50,6 +52,11 @@ int main(int argc, char** argv) {
   auto w = ttsim::LogWriter::create(out + "/log.ttlog");
   bool done = false;
   for (auto rec : lr.records) {
+    if (rec.has_trial()) {
+      auto* m = rec.mutable_trial()->add_metric();
+      m->set_name("fixture.primitive");
+      m->set_value(static_cast<double>(rec.trial().index() % 3));
+    }
     if (!done && rec.has_trial() && rec.trial().has_trace() && rec.trial().trace().contact_size() > 0) {
       auto* tr = rec.mutable_trial()->mutable_trace();
       auto* c = tr->mutable_contact(0);

@@ -91,7 +91,17 @@ async function runCase(caseName, kind, runDir, dumpPath) {
     const ret = facts.reduce((a, f) => a + f.ret, 0);
     check(st.serveDots === serve, `map: ${st.serveDots} serve points, trials.csv has ${serve} serve landings`);
     check(st.returnDots === ret, `map: ${st.returnDots} return points, trials.csv has ${ret} return landings`);
-    check(st.maps.colourBy === 'outcome' || st.maps.colourBy === 'primitive', 'map: colouring not set');
+    // Colouring by primitive once the records carry "<agent>.primitive" (from the log itself).
+    const dump0 = JSON.parse(readFileSync(dumpPath, 'utf8'));
+    const primName = [...new Set(dump0.trials.flatMap((t) => Object.keys(t.metric)))].find((n) => /\.primitive$/.test(n));
+    check(st.maps.colourBy === (primName ? 'primitive' : 'outcome'), `map: coloured by ${st.maps.colourBy}, the log has ${primName ?? 'no primitive metric'}`);
+    if (primName && kind === 'run') {
+      const ids = new Set(dump0.trials.map((t) => t.metric[primName]).filter((v) => v !== undefined));
+      check(st.usage.rows === ids.size, `usage: ${st.usage.rows} primitives in the table, the log has ${ids.size}`);
+      const counted = await page.evaluate(() => [...document.querySelectorAll('#usage-table tr')].slice(1)
+        .reduce((a, r) => a + [...r.cells].slice(1).reduce((b, c) => b + Number(c.textContent), 0), 0));
+      check(counted === dump0.trials.length, `usage: counts add up to ${counted}, the log has ${dump0.trials.length} trials`);
+    }
     if (st.maps.colourBy === 'outcome') {
       check(st.absent.some((t) => t.includes('Fig. 10') && t.includes('<agent>.primitive')),
         'map: the page does not say that the primitive data is absent');

@@ -56,10 +56,11 @@ export function drawMaps(parent, data) {
   }
   const g = data.geometry;
   const L = g.table_length_m, W = g.table_width_m, d = g.table_distance_m;
-  // Top view: world x to the right, world -y (towards the opponent) up; robot at the bottom.
+  // Seen from above, from behind the robot: world -y (towards the opponent) up, so world +x
+  // points left (z towards the viewer); the robot is at the bottom.
   const pad = 0.25, scale = 150;
   const x0 = -W / 2 - pad, x1 = W / 2 + pad, y0 = -(d + L) - pad, y1 = -d + pad;
-  const px = (x) => ((x - x0) * scale).toFixed(2);
+  const px = (x) => ((x1 - x) * scale).toFixed(2);
   const py = (y) => ((y - y0) * scale).toFixed(2);  // y0 (far end) at the top
   const wrap = document.createElement('div');
   wrap.className = 'maps';
@@ -81,18 +82,18 @@ export function drawMaps(parent, data) {
     box.id = `map-${phase}`;
     const title = document.createElement('div');
     title.className = 'title';
-    title.textContent = `phase "${phase}" (${trials.length} trials)`;
+    title.textContent = `phase "${phase}" (${trials.length} trials` + (data.runs.length > 1 ? ` over ${data.runs.length} seeds)` : ')');
     box.appendChild(title);
     const s = svg('svg', { width: ((x1 - x0) * scale).toFixed(0), height: ((y1 - y0) * scale).toFixed(0),
       viewBox: `0 0 ${((x1 - x0) * scale).toFixed(2)} ${((y1 - y0) * scale).toFixed(2)}`, 'data-phase': phase });
-    s.appendChild(svg('rect', { x: px(-W / 2), y: py(-(d + L)), width: (W * scale).toFixed(2),
+    s.appendChild(svg('rect', { x: px(W / 2), y: py(-(d + L)), width: (W * scale).toFixed(2),
       height: (L * scale).toFixed(2), fill: '#1f5f9e', stroke: '#ffffff', 'stroke-width': 2 }));
     s.appendChild(svg('line', { x1: px(0), y1: py(-(d + L)), x2: px(0), y2: py(-d), stroke: '#ffffff', 'stroke-width': 1 }));
     s.appendChild(svg('line', { x1: px(-W / 2 - g.net_overhang_m), y1: py(-(d + L / 2)),
       x2: px(W / 2 + g.net_overhang_m), y2: py(-(d + L / 2)), stroke: '#222222', 'stroke-width': 3 }));
     if (g.bounce_area) {
       const a = g.bounce_area;
-      s.appendChild(svg('rect', { x: px(a.center_x_m - a.width_x_m / 2), y: py(a.center_y_m - a.depth_y_m / 2),
+      s.appendChild(svg('rect', { x: px(a.center_x_m + a.width_x_m / 2), y: py(a.center_y_m - a.depth_y_m / 2),
         width: (a.width_x_m * scale).toFixed(2), height: (a.depth_y_m * scale).toFixed(2),
         fill: 'none', stroke: '#f1c40f', 'stroke-dasharray': '6 4', 'stroke-width': 1.5 }));
     }
@@ -120,6 +121,10 @@ export function drawMaps(parent, data) {
     const lab2 = svg('text', { x: 6, y: ((y1 - y0) * scale - 6).toFixed(2), 'font-size': 11, fill: '#333333' });
     lab2.textContent = 'robot';
     s.appendChild(lab2);
+    const axes = svg('text', { x: ((x1 - x0) * scale - 6).toFixed(2), y: ((y1 - y0) * scale - 6).toFixed(2),
+      'font-size': 11, fill: '#333333', 'text-anchor': 'end' });
+    axes.textContent = 'view from above: \u2190 +x, \u2191 \u2212y';
+    s.appendChild(axes);
     box.appendChild(s);
     wrap.appendChild(box);
     out.panels.push({ phase, serve: nServe, ret: nRet });
