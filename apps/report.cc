@@ -79,7 +79,8 @@ std::vector<std::pair<std::uint64_t, std::string>> seedDirs(const std::string& d
   while (const dirent* e = ::readdir(d)) {
     const std::string name = e->d_name;
     if (name.rfind("seed-", 0) != 0 || name.size() == 5) continue;
-    if (!std::all_of(name.begin() + 5, name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    if (!std::all_of(name.begin() + 5, name.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
     if (!isDir(dir + "/" + name)) continue;
     out.emplace_back(std::stoull(name.substr(5)), name);
   }
@@ -110,11 +111,20 @@ std::string html(const std::string& s) {
   o.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -140,12 +150,24 @@ std::string jstr(const std::string& s) {
   std::string o = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\r': o += "\\r"; break;
-      case '\t': o += "\\t"; break;
-      case '<': o += "\\u003c"; break;
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
+      case '<':
+        o += "\\u003c";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -166,7 +188,10 @@ std::string pbJson(const google::protobuf::Message& m) {
   (void)google::protobuf::util::MessageToJsonString(m, &s, o);
   std::string safe;
   for (char c : s) {
-    if (c == '<') safe += "\\u003c"; else safe += c;
+    if (c == '<')
+      safe += "\\u003c";
+    else
+      safe += c;
   }
   return safe;
 }
@@ -190,7 +215,8 @@ RunData readRun(const std::string& dir, bool need_log) {
   r.manifest = readJson<proto::Manifest>(dir + "/manifest.json");
   r.seed = r.summary.seed();
   if (r.manifest.scenario_text().empty()) {
-    throw ReportInputError(dir + "/manifest.json: has no scenario_text (the run's canonical scenario)");
+    throw ReportInputError(dir +
+                           "/manifest.json: has no scenario_text (the run's canonical scenario)");
   }
   if (!need_log) return r;
   const std::string log = dir + "/log.ttlog";
@@ -235,19 +261,27 @@ struct PaperEntry {
 const std::map<std::string, PaperEntry>& paperTable() {
   static const std::map<std::string, PaperEntry> t = {
       {"primitives_fig4",
-       {"P1", "DMP formulations, goal changed by 0.15 m and 0.4 m/s (Fig. 4)",
-        {{"final velocity", "Ijspeert cannot reach the final velocity (ends at 0); Kober reaches it inaccurately; "
-                            "the modified hitting DMP reduces the inaccuracy \"drastically\" and stays closer to the shape"}}}},
+       {"P1",
+        "DMP formulations, goal changed by 0.15 m and 0.4 m/s (Fig. 4)",
+        {{"final velocity",
+          "Ijspeert cannot reach the final velocity (ends at 0); Kober reaches it inaccurately; "
+          "the modified hitting DMP reduces the inaccuracy \"drastically\" and stays closer to the "
+          "shape"}}}},
       {"primitives_fig4_online",
-       {"P1", "DMP formulations, goal changed during the movement (Fig. 4, online variant)",
-        {{"final velocity", "Ijspeert cannot reach the final velocity (ends at 0); Kober reaches it inaccurately; "
-                            "the modified hitting DMP reduces the inaccuracy \"drastically\""}}}},
+       {"P1",
+        "DMP formulations, goal changed during the movement (Fig. 4, online variant)",
+        {{"final velocity",
+          "Ijspeert cannot reach the final velocity (ends at 0); Kober reaches it inaccurately; "
+          "the modified hitting DMP reduces the inaccuracy \"drastically\""}}}},
       {"primitives_fig5",
-       {"P2", "Acceleration profile after a goal change (Fig. 5)",
-        {{"acceleration", "Ijspeert/Kober: acceleration peak at the start; modified DMP: acceleration so small "
-                          "it looks like zero beside them"}}}},
+       {"P2",
+        "Acceleration profile after a goal change (Fig. 5)",
+        {{"acceleration",
+          "Ijspeert/Kober: acceleration peak at the start; modified DMP: acceleration so small "
+          "it looks like zero beside them"}}}},
       {"primitives_table2",
-       {"P3", "Goal-perturbation accuracy (Table 2)",
+       {"P3",
+        "Goal-perturbation accuracy (Table 2)",
         {{"mean position error at T_f", "0.0028–0.0054 rad (real robot 0.0017 rad)"},
          {"mean velocity error at T_f", "0.057–0.17 rad/s (real robot 0.0431 rad/s)"}}}},
   };
@@ -277,8 +311,8 @@ std::string summaryTable(const proto::Summary& s) {
     for (const auto& p : s.phase()) {
       o << "<tr><td>" << html(p.name()) << "</td><td class=\"num\">" << p.trials()
         << "</td><td class=\"num\">" << fixed(p.success_rate(), 3) << "</td><td class=\"num\">"
-        << fixed(p.mean_landing_error_m(), 3) << "</td><td class=\"num\">" << fixed(p.mean_reward(), 3)
-        << "</td></tr>";
+        << fixed(p.mean_landing_error_m(), 3) << "</td><td class=\"num\">"
+        << fixed(p.mean_reward(), 3) << "</td></tr>";
     }
     o << "</table>";
   }
@@ -287,7 +321,8 @@ std::string summaryTable(const proto::Summary& s) {
 
 // 95 % Student-t half-width of a mean over n values (n >= 2).
 double halfWidth95(const std::vector<double>& v) {
-  static const double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
+  static const double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571,
+                              2.447,  2.365, 2.306, 2.262, 2.228};
   const std::size_t n = v.size();
   if (n < 2) return 0.0;
   double m = 0;
@@ -311,10 +346,10 @@ std::string seedsSummary(const std::vector<RunData>& runs) {
   o << "<table id=\"seeds-table\"><tr><th>seed</th><th>trials</th><th>success rate</th>"
        "<th>mean landing error [m]</th><th>digest</th></tr>";
   for (const auto& r : runs) {
-    o << "<tr><td>" << r.seed << "</td><td class=\"num\">" << r.summary.trials() << "</td><td class=\"num\">"
-      << fixed(r.summary.success_rate(), 3) << "</td><td class=\"num\">"
-      << fixed(r.summary.mean_landing_error_m(), 3) << "</td><td><code>" << html(r.summary.digest())
-      << "</code></td></tr>";
+    o << "<tr><td>" << r.seed << "</td><td class=\"num\">" << r.summary.trials()
+      << "</td><td class=\"num\">" << fixed(r.summary.success_rate(), 3)
+      << "</td><td class=\"num\">" << fixed(r.summary.mean_landing_error_m(), 3)
+      << "</td><td><code>" << html(r.summary.digest()) << "</code></td></tr>";
   }
   o << "</table><h3>Over seeds (mean and 95 % Student-t interval)</h3>"
        "<table id=\"seeds-phase-table\"><tr><th>phase</th><th>seeds</th><th>success rate</th>"
@@ -340,9 +375,10 @@ std::string seedsSummary(const std::vector<RunData>& runs) {
         }
       }
     }
-    o << "<tr><td>" << html(name) << "</td><td class=\"num\">" << sr.size() << "</td><td class=\"num\">"
-      << fixed(mean(sr), 3) << " ± " << fixed(halfWidth95(sr), 3) << "</td><td class=\"num\">"
-      << fixed(mean(err), 3) << " ± " << fixed(halfWidth95(err), 3) << "</td></tr>";
+    o << "<tr><td>" << html(name) << "</td><td class=\"num\">" << sr.size()
+      << "</td><td class=\"num\">" << fixed(mean(sr), 3) << " ± " << fixed(halfWidth95(sr), 3)
+      << "</td><td class=\"num\">" << fixed(mean(err), 3) << " ± " << fixed(halfWidth95(err), 3)
+      << "</td></tr>";
   }
   o << "</table>";
   return o.str();
@@ -357,11 +393,13 @@ std::string paperSection(const std::string& scenario, const std::vector<RunData>
     // Trial studies: success and landing error of this run, the paper's column empty.
     o << "<p class=\"note\">The paper reports no numbers for a scenario named \"" << html(scenario)
       << "\" (numbers are keyed by scenario name; see paper_results.md).</p>"
-         "<table id=\"paper-table\"><tr><th>phase</th><th>quantity</th><th>this run</th><th>paper</th></tr>";
+         "<table id=\"paper-table\"><tr><th>phase</th><th>quantity</th><th>this "
+         "run</th><th>paper</th></tr>";
     std::vector<std::string> names;
     for (const auto& r : runs) {
       for (const auto& p : r.summary.phase()) {
-        if (std::find(names.begin(), names.end(), p.name()) == names.end()) names.push_back(p.name());
+        if (std::find(names.begin(), names.end(), p.name()) == names.end())
+          names.push_back(p.name());
       }
     }
     for (const auto& name : names) {
@@ -374,8 +412,8 @@ std::string paperSection(const std::string& scenario, const std::vector<RunData>
           }
         }
       }
-      o << "<tr><td>" << html(name) << "</td><td>success rate</td><td class=\"num\">" << fixed(mean(sr), 3)
-        << "</td><td class=\"num\">—</td></tr><tr><td>" << html(name)
+      o << "<tr><td>" << html(name) << "</td><td>success rate</td><td class=\"num\">"
+        << fixed(mean(sr), 3) << "</td><td class=\"num\">—</td></tr><tr><td>" << html(name)
         << "</td><td>mean landing error [m]</td><td class=\"num\">" << fixed(mean(err), 3)
         << "</td><td class=\"num\">—</td></tr>";
     }
@@ -383,7 +421,8 @@ std::string paperSection(const std::string& scenario, const std::vector<RunData>
     return o.str();
   }
   const PaperEntry& e = it->second;
-  o << "<p>" << html(e.id) << ": " << html(e.setting) << "</p><table id=\"paper-table\"><tr>"
+  o << "<p>" << html(e.id) << ": " << html(e.setting)
+    << "</p><table id=\"paper-table\"><tr>"
        "<th>quantity</th><th>paper</th></tr>";
   for (const auto& r : e.rows) {
     o << "<tr><td>" << html(r.quantity) << "</td><td>" << html(r.paper) << "</td></tr>";
@@ -399,10 +438,10 @@ std::string paperSection(const std::string& scenario, const std::vector<RunData>
       auto paper = [](bool has, double m, double s, int d) {
         return has ? fixed(m, d) + " ± " + fixed(s, d) : std::string("—");
       };
-      o << "<tr><td>" << html(c.name()) << "</td><td>" << html(proto::PrimitiveFormulation_Name(p.formulation()))
-        << "</td><td class=\"num\">" << p.samples() << "</td><td class=\"num\">"
-        << fixed(p.position_error_mean_rad(), 4) << " ± " << fixed(p.position_error_std_rad(), 4)
-        << "</td><td class=\"num\">"
+      o << "<tr><td>" << html(c.name()) << "</td><td>"
+        << html(proto::PrimitiveFormulation_Name(p.formulation())) << "</td><td class=\"num\">"
+        << p.samples() << "</td><td class=\"num\">" << fixed(p.position_error_mean_rad(), 4)
+        << " ± " << fixed(p.position_error_std_rad(), 4) << "</td><td class=\"num\">"
         << paper(c.has_paper_position_error_mean_rad(), c.paper_position_error_mean_rad(),
                  c.paper_position_error_std_rad(), 4)
         << "</td><td class=\"num\">" << fixed(p.velocity_error_mean_rad_s(), 3) << " ± "
@@ -418,10 +457,10 @@ std::string paperSection(const std::string& scenario, const std::vector<RunData>
          "<th>mean position error at T_f [rad]</th><th>mean velocity error at T_f [rad/s]</th>"
          "<th>max peak acceleration after the change [rad/s²]</th></tr>";
     for (const auto& g : study->goal_change()) {
-      o << "<tr><td>" << html(proto::PrimitiveFormulation_Name(g.formulation())) << "</td><td class=\"num\">"
-        << fixed(g.mean_position_error_rad(), 5) << "</td><td class=\"num\">"
-        << fixed(g.mean_velocity_error_rad_s(), 4) << "</td><td class=\"num\">"
-        << fixed(g.max_peak_acceleration_rad_s2(), 2) << "</td></tr>";
+      o << "<tr><td>" << html(proto::PrimitiveFormulation_Name(g.formulation()))
+        << "</td><td class=\"num\">" << fixed(g.mean_position_error_rad(), 5)
+        << "</td><td class=\"num\">" << fixed(g.mean_velocity_error_rad_s(), 4)
+        << "</td><td class=\"num\">" << fixed(g.max_peak_acceleration_rad_s2(), 2) << "</td></tr>";
     }
     o << "</table>";
   }
@@ -462,7 +501,8 @@ std::string csvTable(const std::string& name, const std::string& text,
     o << "<p class=\"note\">First " << max_rows << " of " << rows << " rows; the whole table is "
       << html(name) << " in the run folder.</p>";
   }
-  o << "<div class=\"csv-wrap\"><table class=\"csv\" data-file=\"" << html(name) << "\" data-rows=\"" << rows << "\"><tr>";
+  o << "<div class=\"csv-wrap\"><table class=\"csv\" data-file=\"" << html(name)
+    << "\" data-rows=\"" << rows << "\"><tr>";
   for (const auto& h : splitCsvLine(lines[0])) o << "<th>" << html(h) << "</th>";
   o << "</tr>";
   for (std::size_t i = 1; i < lines.size() && i <= max_rows; ++i) {
@@ -489,9 +529,10 @@ std::string studySection(const std::string& dir, const proto::PrimitiveStudyResu
          "no movement-primitive plots to show.</p></section>";
     return o.str();
   }
-  o << "<p>Study <b>" << html(study->name()) << "</b> (" << html(proto::PrimitiveStudyKind_Name(study->kind()))
-    << "), seed " << study->seed() << ", " << study->dofs() << " DoFs, demonstration "
-    << fixed(study->demonstration_duration_s(), 3) << " s.</p>";
+  o << "<p>Study <b>" << html(study->name()) << "</b> ("
+    << html(proto::PrimitiveStudyKind_Name(study->kind())) << "), seed " << study->seed() << ", "
+    << study->dofs() << " DoFs, demonstration " << fixed(study->demonstration_duration_s(), 3)
+    << " s.</p>";
   std::vector<std::string> svgs, csvs;
   for (const auto& f : study->file()) {
     const auto dot = f.rfind('.');
@@ -500,8 +541,8 @@ std::string studySection(const std::string& dir, const proto::PrimitiveStudyResu
     if (ext == "csv") csvs.push_back(f);
   }
   for (const auto& f : svgs) {
-    o << "<div class=\"study-plot\" data-file=\"" << html(f) << "\"><div class=\"title\">" << html(f)
-      << "</div>" << inlineSvg(readFile(dir + "/" + f)) << "</div>";
+    o << "<div class=\"study-plot\" data-file=\"" << html(f) << "\"><div class=\"title\">"
+      << html(f) << "</div>" << inlineSvg(readFile(dir + "/" + f)) << "</div>";
   }
   if (svgs.empty()) o << "<p class=\"absent\">The study wrote no SVG plots.</p>";
   for (const auto& f : csvs) o << csvTable(f, readFile(dir + "/" + f));
@@ -534,9 +575,11 @@ std::string manifestSection(const proto::Manifest& m) {
 
 std::string trialJson(const proto::TrialRecord& t) {
   std::ostringstream o;
-  o << "{\"i\":" << t.index() << ",\"phase\":" << jstr(t.phase()) << ",\"outcome\":"
-    << jstr(proto::Outcome_Name(t.outcome())) << ",\"success\":" << (t.success() ? "true" : "false")
-    << ",\"err\":" << num(t.landing_error_m()) << ",\"reward\":" << num(t.reward()) << ",\"serve\":";
+  o << "{\"i\":" << t.index() << ",\"phase\":" << jstr(t.phase())
+    << ",\"outcome\":" << jstr(proto::Outcome_Name(t.outcome()))
+    << ",\"success\":" << (t.success() ? "true" : "false")
+    << ",\"err\":" << num(t.landing_error_m()) << ",\"reward\":" << num(t.reward())
+    << ",\"serve\":";
   if (t.has_serve_landing_m()) {
     o << "[" << num(t.serve_landing_m().x()) << "," << num(t.serve_landing_m().y()) << "]";
   } else {
@@ -574,11 +617,12 @@ std::string traceJson(const proto::TrialRecord& t) {
   o << "],\"contact\":[";
   for (int i = 0; i < tr.contact_size(); ++i) {
     const auto& c = tr.contact(i);
-    o << (i ? "," : "") << "{\"t\":" << num(c.t_s()) << ",\"surface\":" << jstr(proto::Surface_Name(c.surface()))
-      << ",\"p\":[" << num(c.px()) << "," << num(c.py()) << "," << num(c.pz()) << "],\"v_in\":["
-      << num(c.vx_in()) << "," << num(c.vy_in()) << "," << num(c.vz_in()) << "],\"v_out\":["
-      << num(c.vx_out()) << "," << num(c.vy_out()) << "," << num(c.vz_out()) << "],\"at_rest\":"
-      << (c.at_rest() ? "true" : "false") << "}";
+    o << (i ? "," : "") << "{\"t\":" << num(c.t_s())
+      << ",\"surface\":" << jstr(proto::Surface_Name(c.surface())) << ",\"p\":[" << num(c.px())
+      << "," << num(c.py()) << "," << num(c.pz()) << "],\"v_in\":[" << num(c.vx_in()) << ","
+      << num(c.vy_in()) << "," << num(c.vz_in()) << "],\"v_out\":[" << num(c.vx_out()) << ","
+      << num(c.vy_out()) << "," << num(c.vz_out())
+      << "],\"at_rest\":" << (c.at_rest() ? "true" : "false") << "}";
   }
   o << "],\"racket\":[";
   for (int i = 0; i < tr.racket_size(); ++i) {
@@ -594,11 +638,13 @@ std::string geometryJson(const proto::Scenario& sc) {
   const auto& w = sc.world();
   const auto& t = w.table();
   std::ostringstream o;
-  o << "{\"base_height_m\":" << num(w.base_height_m()) << ",\"table_length_m\":" << num(t.length_m())
-    << ",\"table_width_m\":" << num(t.width_m()) << ",\"table_height_m\":" << num(t.height_m())
-    << ",\"table_distance_m\":" << num(t.distance_m()) << ",\"net_height_m\":" << num(t.net_height_m())
-    << ",\"net_overhang_m\":" << num(t.net_overhang_m()) << ",\"ball_radius_m\":" << num(w.ball().radius_m())
-    << ",\"bounce_area\":";
+  o << "{\"base_height_m\":" << num(w.base_height_m())
+    << ",\"table_length_m\":" << num(t.length_m()) << ",\"table_width_m\":" << num(t.width_m())
+    << ",\"table_height_m\":" << num(t.height_m())
+    << ",\"table_distance_m\":" << num(t.distance_m())
+    << ",\"net_height_m\":" << num(t.net_height_m())
+    << ",\"net_overhang_m\":" << num(t.net_overhang_m())
+    << ",\"ball_radius_m\":" << num(w.ball().radius_m()) << ",\"bounce_area\":";
   if (sc.has_launcher() && sc.launcher().has_bounce_area()) {
     const auto& a = sc.launcher().bounce_area();
     o << "{\"center_x_m\":" << num(a.center_x_m()) << ",\"center_y_m\":" << num(a.center_y_m())
@@ -670,7 +716,7 @@ std::string buildReportHtml(const std::string& run_dir_in) {
     for (const auto& [seed, name] : seeds) runs.push_back(readRun(run_dir + "/" + name, true));
   }
   const LoadedScenario sc = scenarioOf(runs.front());
-  const std::string scenario_name = kind == "sweep" ? "sweep of " + sc.scenario.name()
+  const std::string scenario_name = kind == "sweep"              ? "sweep of " + sc.scenario.name()
                                     : sc.scenario.name().empty() ? runs.front().summary.scenario()
                                                                  : sc.scenario.name();
 
@@ -678,9 +724,12 @@ std::string buildReportHtml(const std::string& run_dir_in) {
   std::ostringstream body;
   body << "<section id=\"summary\"><h2>Summary</h2>";
   if (kind == "sweep") {
-    body << "<p>A sweep over scenario <b>" << html(sc.scenario.name()) << "</b>: its runs differ in their "
-         << "settings, so they are not pooled here. Each run is a folder under runs/ with its own report "
-         << "(<code>ttsim report DIR/runs/&lt;id&gt;</code>). The manifest below is that of the first run, "
+    body << "<p>A sweep over scenario <b>" << html(sc.scenario.name())
+         << "</b>: its runs differ in their "
+         << "settings, so they are not pooled here. Each run is a folder under runs/ with its own "
+            "report "
+         << "(<code>ttsim report DIR/runs/&lt;id&gt;</code>). The manifest below is that of the "
+            "first run, "
          << html(runs.front().dir.substr(run_dir.size() + 1)) << ".</p>"
          << csvTable("merged.csv", readFile(run_dir + "/merged.csv"), 1000);
     runs.front().trials.clear();
@@ -692,19 +741,23 @@ std::string buildReportHtml(const std::string& run_dir_in) {
   }
   for (const auto& r : runs) {
     if (!r.log_note.empty()) {
-      body << "<p class=\"absent\">" << html(r.dir) << "/log.ttlog was damaged: " << html(r.log_note) << "</p>";
+      body << "<p class=\"absent\">" << html(r.dir)
+           << "/log.ttlog was damaged: " << html(r.log_note) << "</p>";
     }
   }
   body << "</section>";
   body << paperSection(scenario_name, kind == "sweep" ? std::vector<RunData>{} : runs,
                        has_study ? &study : nullptr);
   body << "<section id=\"curves\"><h2>Learning curves</h2><div id=\"curves-body\"></div></section>"
-       << "<section id=\"maps\"><h2>Hitting manifold (the paper's Fig. 10)</h2><div id=\"maps-body\"></div></section>"
-       << "<section id=\"usage\"><h2>Primitive usage and pruning</h2><div id=\"usage-body\"></div></section>";
+       << "<section id=\"maps\"><h2>Hitting manifold (the paper's Fig. 10)</h2><div "
+          "id=\"maps-body\"></div></section>"
+       << "<section id=\"usage\"><h2>Primitive usage and pruning</h2><div "
+          "id=\"usage-body\"></div></section>";
   body << studySection(run_dir, has_study ? &study : nullptr);
   body << "<section id=\"replay\"><h2>3-D replay</h2><div id=\"replay-body\"></div></section>";
   body << manifestSection(runs.front().manifest);
-  body << "<noscript><p class=\"absent\">Charts, maps and the replay need JavaScript.</p></noscript>";
+  body << "<noscript><p class=\"absent\">Charts, maps and the replay need "
+          "JavaScript.</p></noscript>";
 
   // The data. Phases come from the scenario's study (a primitive study has none).
   std::ostringstream data;
@@ -721,7 +774,8 @@ std::string buildReportHtml(const std::string& run_dir_in) {
     const auto& r = runs[k];
     data << (k ? "," : "") << "{\"seed\":" << r.seed << ",\"summary\":" << pbJson(r.summary)
          << ",\"trials\":[";
-    for (std::size_t i = 0; i < r.trials.size(); ++i) data << (i ? "," : "") << trialJson(r.trials[i]);
+    for (std::size_t i = 0; i < r.trials.size(); ++i)
+      data << (i ? "," : "") << trialJson(r.trials[i]);
     data << "],\"traces\":[";
     bool first = true;
     for (const auto& t : r.trials) {

@@ -42,23 +42,25 @@ int main(int argc, char** argv) {
     const auto& t = rec.trial();
     out += first ? "" : ",";
     first = false;
-    out += "{\"i\":" + std::to_string(t.index()) + ",\"traced\":" + (t.has_trace() ? "true" : "false") +
+    out += "{\"i\":" + std::to_string(t.index()) +
+           ",\"traced\":" + (t.has_trace() ? "true" : "false") +
            ",\"samples\":" + std::to_string(t.trace().ball_size()) + ",\"contact\":[";
     for (int k = 0; k < t.trace().contact_size(); ++k) {
       const auto& c = t.trace().contact(k);
       out += (k ? "," : "") + std::string("{\"t\":") + num(c.t_s()) + ",\"surface\":\"" +
-             ttsim::proto::Surface_Name(c.surface()) + "\",\"p\":[" + num(c.px()) + "," + num(c.py()) +
-             "," + num(c.pz()) + "]}";
+             ttsim::proto::Surface_Name(c.surface()) + "\",\"p\":[" + num(c.px()) + "," +
+             num(c.py()) + "," + num(c.pz()) + "]}";
     }
     out += "],\"metric\":{";
     for (int k = 0; k < t.metric_size(); ++k) {
-      out += (k ? "," : "") + std::string("\"") + t.metric(k).name() + "\":" + num(t.metric(k).value());
+      out += (k ? "," : "") + std::string("\"") + t.metric(k).name() +
+             "\":" + num(t.metric(k).value());
     }
     out += "},\"racket\":[";
     for (int k = 0; k < t.trace().racket_size(); ++k) {
       const auto& r = t.trace().racket(k);
-      out += (k ? "," : "") + std::string("[") + num(r.t_s()) + "," + num(r.x()) + "," + num(r.y()) +
-             "," + num(r.z()) + "]";
+      out += (k ? "," : "") + std::string("[") + num(r.t_s()) + "," + num(r.x()) + "," +
+             num(r.y()) + "," + num(r.z()) + "]";
     }
     out += "]}";
   }

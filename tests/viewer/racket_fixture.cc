@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
       m->set_name("fixture.primitive");
       m->set_value(static_cast<double>(rec.trial().index() % 3));
     }
-    if (!done && rec.has_trial() && rec.trial().has_trace() && rec.trial().trace().contact_size() > 0) {
+    if (!done && rec.has_trial() && rec.trial().has_trace() &&
+        rec.trial().trace().contact_size() > 0) {
       auto* tr = rec.mutable_trial()->mutable_trace();
       auto* c = tr->mutable_contact(0);
       c->set_surface(ttsim::proto::RACKET);
