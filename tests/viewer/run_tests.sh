@@ -52,6 +52,11 @@ echo '{"success_rate": "high"' > "$work/broken/summary.json"
 expect_bad "$work/broken" "$work/broken/summary.json: not a valid ttsim.proto.Summary JSON file"
 mkdir -p "$work/nolog" && cp "$work/default/manifest.json" "$work/default/summary.json" "$work/nolog/"
 expect_bad "$work/nolog" "$work/nolog/log.ttlog: cannot read"
+mkdir -p "$work/badlog" && cp "$work/default/manifest.json" "$work/default/summary.json" "$work/badlog/"
+echo "not a log" > "$work/badlog/log.ttlog"
+expect_bad "$work/badlog" "$work/badlog/log.ttlog: not a ttsim log"
+mkdir -p "$work/nomanifest" && cp "$work/default/summary.json" "$work/default/log.ttlog" "$work/nomanifest/"
+expect_bad "$work/nomanifest" "$work/nomanifest/manifest.json: cannot read"
 
 # The page's curve arithmetic, then the pages in the browser.
 node "$here/curves_test.mjs" "$src" || fail=1
