@@ -440,8 +440,8 @@ std::string paperSection(const std::string& scenario, const std::vector<RunData>
       };
       o << "<tr><td>" << html(c.name()) << "</td><td>"
         << html(proto::PrimitiveFormulation_Name(p.formulation())) << "</td><td class=\"num\">"
-        << p.samples() << "</td><td class=\"num\">" << fixed(p.position_error_mean_rad(), 4)
-        << " ± " << fixed(p.position_error_std_rad(), 4) << "</td><td class=\"num\">"
+        << p.samples() << "</td><td class=\"num\">" << fixed(p.position_error_mean_rad(), 5)
+        << " ± " << fixed(p.position_error_std_rad(), 5) << "</td><td class=\"num\">"
         << paper(c.has_paper_position_error_mean_rad(), c.paper_position_error_mean_rad(),
                  c.paper_position_error_std_rad(), 4)
         << "</td><td class=\"num\">" << fixed(p.velocity_error_mean_rad_s(), 3) << " ± "
