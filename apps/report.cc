@@ -1,5 +1,7 @@
 #include "apps/report.h"
 
+#include "models/world/launcher.h"
+
 #include <dirent.h>
 #include <google/protobuf/util/json_util.h>
 #include <sys/stat.h>
@@ -645,8 +647,15 @@ std::string geometryJson(const proto::Scenario& sc) {
     << ",\"net_height_m\":" << num(t.net_height_m())
     << ",\"net_overhang_m\":" << num(t.net_overhang_m())
     << ",\"ball_radius_m\":" << num(w.ball().radius_m()) << ",\"bounce_area\":";
-  if (sc.has_launcher() && sc.launcher().has_bounce_area()) {
-    const auto& a = sc.launcher().bounce_area();
+  // The area the launcher really served over, whatever its mode.
+  bool have_area = true;
+  proto::Area a;
+  try {
+    a = models::launcherBounceArea(sc);
+  } catch (const std::exception&) {
+    have_area = false;
+  }
+  if (have_area) {
     o << "{\"center_x_m\":" << num(a.center_x_m()) << ",\"center_y_m\":" << num(a.center_y_m())
       << ",\"width_x_m\":" << num(a.width_x_m()) << ",\"depth_y_m\":" << num(a.depth_y_m()) << "}";
   } else {

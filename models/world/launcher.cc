@@ -17,14 +17,29 @@ ball::ServeMode serveMode(proto::Launcher::Mode m) {
   }
 }
 
+proto::ServeConfig paperServe(const proto::Launcher& cfg, const ball::TableGeometry& table) {
+  proto::ServeConfig c = ball::paperServeConfig(serveMode(cfg.mode()), table);
+  c.MergeFrom(cfg.serve());
+  return c;
+}
+
 }  // namespace
+
+proto::Area launcherBounceArea(const proto::Scenario& s) {
+  if (s.launcher().mode() == proto::Launcher::UNIFORM_AREA) return s.launcher().bounce_area();
+  const auto cfg = ball::ballConfigFromWorld(s.world(), s.world().ball_model());
+  const proto::ServeConfig c = paperServe(s.launcher(), ball::TableGeometry::fromConfig(cfg.table()));
+  proto::Area a;
+  a.set_center_x_m(c.area_center_x_m());
+  a.set_center_y_m(c.area_center_y_m());
+  a.set_width_x_m(c.area_width_x_m());
+  a.set_depth_y_m(c.area_depth_y_m());
+  return a;
+}
 
 Launcher::Launcher(std::string name, const proto::Scenario& scenario, ball::BallModel& ball)
     : Component(std::move(name)), cfg_(scenario.launcher()), ball_(ball) {
-  if (cfg_.mode() != proto::Launcher::UNIFORM_AREA) {
-    serve_cfg_ = ball::paperServeConfig(serveMode(cfg_.mode()), ball_.table());
-    serve_cfg_.MergeFrom(cfg_.serve());
-  }
+  if (cfg_.mode() != proto::Launcher::UNIFORM_AREA) serve_cfg_ = paperServe(cfg_, ball_.table());
   // One probe draw from a stream no trial uses: a configuration that cannot be served fails
   // here, before any trial runs.
   RngStream probe(0, "launcher", "config-probe", 0);

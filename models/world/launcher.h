@@ -20,6 +20,11 @@
 
 namespace ttsim::models {
 
+/// The area the launcher of `scenario` serves over (bounce points on the robot's court), for
+/// any mode: `bounce_area` for UNIFORM_AREA, the paper setting's area (with `serve`
+/// overrides) otherwise.
+proto::Area launcherBounceArea(const proto::Scenario& scenario);
+
 class Launcher final : public Component {
  public:
   /// @throws std::invalid_argument if the serve configuration is inconsistent (the probe
