@@ -5,7 +5,7 @@
 namespace ttsim::models {
 
 Referee::Referee(std::string name, const proto::Scenario& scenario)
-    : Component(std::move(name)), geo_(TableGeometry::fromWorld(scenario.world())) {
+    : Component(std::move(name)), geo_(worldTable(scenario.world())) {
   const auto& r = scenario.referee();
   target_x_ = r.has_target_x_m() ? r.target_x_m() : 0.0;
   target_y_ = r.has_target_y_m() ? r.target_y_m() : 0.5 * (geo_.y_far_m + geo_.y_net_m);

@@ -34,7 +34,7 @@ class Referee final : public Component {
   void onContact(EngineContext& ctx, const proto::BallContact& c);
   void decide(EngineContext& ctx, proto::Outcome o);
 
-  TableGeometry geo_;
+  ball::TableGeometry geo_;
   double target_x_, target_y_;
   double missed_m_;
 

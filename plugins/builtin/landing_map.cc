@@ -11,7 +11,7 @@ namespace ttsim::plugins {
 
 LandingMap::LandingMap(const PluginArgs& args)
     : Component(args.spec.name()), spec_(args.spec),
-      geo_(models::TableGeometry::fromWorld(args.scenario.world())) {
+      geo_(models::worldTable(args.scenario.world())) {
   std::istringstream in(spec_.config());
   std::string kv;
   while (in >> kv) {
@@ -44,7 +44,7 @@ void LandingMap::onTrialStart(EngineContext&) { seen_ = false; }
 
 void LandingMap::onTrialEnd(EngineContext& ctx, proto::TrialRecord&) {
   if (seen_) {
-    const double fx = (x_ + geo_.half_width_m) / (2 * geo_.half_width_m);
+    const double fx = (x_ + 0.5 * geo_.width_m) / geo_.width_m;
     const double fy = (y_ - geo_.y_net_m) / (geo_.y_near_m - geo_.y_net_m);
     const int ix = std::min(cells_x_ - 1, std::max(0, static_cast<int>(std::floor(fx * cells_x_))));
     const int iy = std::min(cells_y_ - 1, std::max(0, static_cast<int>(std::floor(fy * cells_y_))));

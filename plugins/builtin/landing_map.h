@@ -28,7 +28,7 @@ class LandingMap final : public Component {
 
  private:
   proto::PluginSpec spec_;
-  models::TableGeometry geo_;
+  ball::TableGeometry geo_;
   int cells_x_ = 11, cells_y_ = 6;
 
   // Cross-trial state.

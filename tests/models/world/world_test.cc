@@ -5,6 +5,7 @@
 
 #include "engine/scenario.h"
 #include "engine/study.h"
+#include "models/world/geometry.h"
 #include "models/world/launcher.h"
 #include "models/world/referee.h"
 #include "models/world/world.h"
@@ -36,7 +37,7 @@ TEST(Launcher, PaperServesLandInTheirAreaOnTheRobotsCourt) {
   Simulation sim(simulationConfig(s.scenario, 1));
   addWorld(sim, s);
   auto& log = sim.add(std::make_unique<ContactLog>());
-  const TableGeometry geo = TableGeometry::fromWorld(s.scenario.world());
+  const ball::TableGeometry geo = worldTable(s.scenario.world());
   double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
   for (std::uint32_t t = 0; t < 100; ++t) {
     proto::TrialRecord rec;
