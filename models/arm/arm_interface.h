@@ -107,10 +107,13 @@ class ArmInterface {
   /// The last integrated step [t0, t1] in seconds. Before any step, t0 == t1.
   virtual double stepStart_s() const = 0;
   virtual double stepEnd_s() const = 0;
-  /// Racket centre, normal and velocity at `t_s` inside the last step [t0, t1] (C¹ in t:
-  /// a cubic Hermite in joint space between the step's end states, then forward
+  /// Start of the window racketAt answers for: the last two steps, so a ball whose own step
+  /// began before the arm's latest step can still evaluate the racket over it.
+  virtual double racketWindowStart_s() const = 0;
+  /// Racket centre, normal and velocity at `t_s` inside [racketWindowStart, t1] (C¹ in t:
+  /// a cubic Hermite in joint space between each step's end states, then forward
   /// kinematics). For the ball's contact root function.
-  /// @throws std::out_of_range if t_s is outside [t0, t1] by more than 1 ns.
+  /// @throws std::out_of_range if t_s is outside that window by more than 1 ns.
   virtual RacketState racketAt(double t_s) const = 0;
 };
 

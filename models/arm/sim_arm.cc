@@ -239,8 +239,9 @@ void SimulatedArm::resetTrial(const Eigen::Ref<const Vector7d>& q0) {
   trajectory_.reset();
   pending_ = false;
   pending_trajectory_.reset();
-  t0_ns_ = t1_ns_ = 0;
-  q0_ = q1_ = q0;
+  tp_ns_ = t0_ns_ = t1_ns_ = 0;
+  qp_ = q0_ = q1_ = q0;
+  qdp_.setZero();
   qd0_.setZero();
   qd1_.setZero();
   stops_.clear();
@@ -430,6 +431,9 @@ void SimulatedArm::advancePeriod() {
     faults_ |= kFaultMissedTick;
     ++loop_.missed_ticks;
   }
+  tp_ns_ = t0_ns_;
+  qp_ = q0_;
+  qdp_ = qd0_;
   t0_ns_ = t_ns_;
   q0_ = plant_->q();
   qd0_ = plant_->qd();
@@ -447,21 +451,28 @@ void SimulatedArm::advancePeriod() {
 }
 
 RacketState SimulatedArm::racketAt(double t_s) const {
-  const double t0 = nsToSeconds(t0_ns_), t1 = nsToSeconds(t1_ns_);
-  if (t_s < t0 - 1e-9 || t_s > t1 + 1e-9) {
+  const double tp = nsToSeconds(tp_ns_), t0 = nsToSeconds(t0_ns_), t1 = nsToSeconds(t1_ns_);
+  if (t_s < tp - 1e-9 || t_s > t1 + 1e-9) {
     throw std::out_of_range("SimulatedArm::racketAt: t = " + std::to_string(t_s) +
-                            " s outside the last step [" + std::to_string(t0) + ", " +
+                            " s outside the last two steps [" + std::to_string(tp) + ", " +
                             std::to_string(t1) + "] s");
   }
-  if (t1_ns_ == t0_ns_) return plant_->racketState(q1_, qd1_);
+  // The step containing t_s: the last one, or the one before it.
+  const bool previous = t_s < t0 && t0_ns_ > tp_ns_;
+  const double a = previous ? tp : t0, b = previous ? t0 : t1;
+  const Vector7d& qa = previous ? qp_ : q0_;
+  const Vector7d& qda = previous ? qdp_ : qd0_;
+  const Vector7d& qb = previous ? q0_ : q1_;
+  const Vector7d& qdb = previous ? qd0_ : qd1_;
+  if (b == a) return plant_->racketState(qb, qdb);
   // Cubic Hermite in joint space between the step's end states (C¹ across steps).
-  const double h = t1 - t0;
-  const double s = std::min(1.0, std::max(0.0, (t_s - t0) / h));
+  const double h = b - a;
+  const double s = std::min(1.0, std::max(0.0, (t_s - a) / h));
   const double s2 = s * s, s3 = s2 * s;
-  const Vector7d q = (2 * s3 - 3 * s2 + 1) * q0_ + (s3 - 2 * s2 + s) * h * qd0_ +
-                     (-2 * s3 + 3 * s2) * q1_ + (s3 - s2) * h * qd1_;
-  const Vector7d qd = (6 * s2 - 6 * s) / h * q0_ + (3 * s2 - 4 * s + 1) * qd0_ +
-                      (-6 * s2 + 6 * s) / h * q1_ + (3 * s2 - 2 * s) * qd1_;
+  const Vector7d q = (2 * s3 - 3 * s2 + 1) * qa + (s3 - 2 * s2 + s) * h * qda +
+                     (-2 * s3 + 3 * s2) * qb + (s3 - s2) * h * qdb;
+  const Vector7d qd = (6 * s2 - 6 * s) / h * qa + (3 * s2 - 4 * s + 1) * qda +
+                      (-6 * s2 + 6 * s) / h * qb + (3 * s2 - 2 * s) * qdb;
   return plant_->racketState(q, qd);
 }
 

@@ -90,6 +90,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   const std::vector<StopRecord>& stops() const override { return stops_; }
   double stepStart_s() const override { return nsToSeconds(t0_ns_); }
   double stepEnd_s() const override { return nsToSeconds(t1_ns_); }
+  double racketWindowStart_s() const override { return nsToSeconds(tp_ns_); }
   RacketState racketAt(double t_s) const override;
 
   // --- Driving without an engine (tests, benchmarks) ---
@@ -143,7 +144,8 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   std::shared_ptr<const JointTrajectory> pending_trajectory_;
   Vector7d pending_torque_ = Vector7d::Zero();
   // The last integrated step.
-  TimeNs t0_ns_ = 0, t1_ns_ = 0;
+  TimeNs tp_ns_ = 0, t0_ns_ = 0, t1_ns_ = 0;   // previous step [tp, t0], last step [t0, t1]
+  Vector7d qp_ = Vector7d::Zero(), qdp_ = Vector7d::Zero();  // state at tp
   Vector7d q0_ = Vector7d::Zero(), qd0_ = Vector7d::Zero(), q1_ = Vector7d::Zero(),
            qd1_ = Vector7d::Zero();
   std::vector<StopRecord> stops_;

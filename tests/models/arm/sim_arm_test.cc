@@ -331,6 +331,16 @@ TEST(SimulatedArm, RacketOverTheStepInterpolatesTheEndStates) {
   EXPECT_LT((fd - arm.racketAt(tm).v_W_mps).norm(), 1e-6);
   EXPECT_NEAR(arm.racketAt(tm).n_W.norm(), 1.0, 1e-12);
   EXPECT_THROW(arm.racketAt(t1 + 1e-6), std::out_of_range);
+  // The step before stays answerable, with the same bits as while it was the last step (a
+  // ball whose own step began inside it evaluates the racket there).
+  const RacketState mid_before = arm.racketAt(tm);
+  arm.controlTick();
+  arm.advancePeriod();
+  EXPECT_EQ(arm.racketWindowStart_s(), t0);
+  const RacketState mid_after = arm.racketAt(tm);
+  EXPECT_EQ(mid_after.p_W_m, mid_before.p_W_m);
+  EXPECT_EQ(mid_after.v_W_mps, mid_before.v_W_mps);
+  EXPECT_EQ(arm.racketAt(t1).p_W_m, at1.p_W_m);  // the shared end point, continuous
   EXPECT_THROW(arm.racketAt(t0 - 1e-6), std::out_of_range);
 }
 
