@@ -213,7 +213,13 @@ struct Run {
       l->set_version(v);
     }
     for (const auto& p : sc.scenario.plugin()) {
-      if (p.has_library()) m.add_plugin_library_sha256(p.name() + "=" + fileSha256(p.library()));
+      if (p.has_library()) {
+        // Resolved as the registry resolves it: relative paths are from the scenario's folder.
+        const std::string lib = !p.library().empty() && p.library()[0] != '/'
+                                    ? dirOf(sc.path) + "/" + p.library()
+                                    : p.library();
+        m.add_plugin_library_sha256(p.name() + "=" + (fileExists(lib) ? fileSha256(lib) : "missing"));
+      }
     }
     return m;
   }

@@ -70,7 +70,27 @@ check "resumed digest equals uninterrupted digest" '[ "$(digest_of $work/killed)
 check "resumed trials.csv equals uninterrupted" 'cmp -s $work/killed/trials.csv $work/full/trials.csv'
 check "resumed log equals uninterrupted" 'cmp -s $work/killed/log.ttlog $work/full/log.ttlog'
 
-# 5. Replay: identical log → 0; truncated log → only its last incomplete record lost.
+# 5. An external plugin from a scenario file, by a path relative to the scenario; the manifest
+#    records the library's SHA-256, and the run replays.
+lib="$(dirname "$ttsim")/../lib/libtest_counter_plugin.so"
+if [ -f "$lib" ]; then
+  mkdir -p "$work/ext" && cp "$lib" "$work/ext/libcounter.so"
+  cat > "$work/ext/ext.pbtxt" <<'PB'
+schema_version: 1
+name: "ext"
+study { phase { name: "main" trials: 5 } }
+plugin { name: "counter" library: "libcounter.so" config: "rate_hz=100" subscribe: "ball/contact" }
+PB
+  "$ttsim" run "$work/ext/ext.pbtxt" --out "$work/ext/out" --quiet > /dev/null; rc=$?
+  want="counter=$(sha256sum "$lib" | cut -d' ' -f1)"
+  check "external plugin runs from a scenario file" '[ $rc -eq 0 ] && grep -q "\"trials\": 5" $work/ext/out/summary.json'
+  check "manifest records the plugin library hash" 'grep -q "$want" $work/ext/out/manifest.json'
+  "$ttsim" replay "$work/ext/out/log.ttlog" > /dev/null; check "external-plugin run replays identically" '[ $? -eq 0 ]'
+else
+  check "test plugin library is built beside ttsim" false
+fi
+
+# 6. Replay: identical log → 0; truncated log → only its last incomplete record lost.
 "$ttsim" replay "$work/s7a/log.ttlog" > /dev/null; check "replay of a run: exit 0" '[ $? -eq 0 ]'
 cp "$work/s7a/log.ttlog" "$work/trunc.ttlog"
 truncate -s -7 "$work/trunc.ttlog"
