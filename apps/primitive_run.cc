@@ -47,18 +47,7 @@ StudyResult runPrimitiveScenario(const LoadedScenario& sc, std::uint64_t seed,
   s.set_wall_time_s(wall);
 
   writeFileAtomic(out_dir + "/summary.json", toJson(s, /*print_defaults=*/true));
-  proto::Manifest m;
-  m.set_ttsim_version(ttsimVersion());
-  m.set_scenario_path(sc.path);
-  m.set_scenario_text(sc.canonical_text);
-  m.set_scenario_sha256(sc.sha256);
-  m.set_seed(seed);
-  m.set_build_flags(buildFlags());
-  for (auto& [k, v] : libraryVersions()) {
-    auto* l = m.add_library();
-    l->set_name(k);
-    l->set_version(v);
-  }
+  const proto::Manifest m = runManifest(sc, seed);
   writeFileAtomic(out_dir + "/manifest.json", toJson(m));
   return r;
 }

@@ -39,6 +39,23 @@ std::vector<std::pair<std::string, std::string>> libraryVersions() {
   };
 }
 
+proto::Manifest runManifest(const LoadedScenario& sc, std::uint64_t seed) {
+  proto::Manifest m;
+  m.set_ttsim_version(ttsimVersion());
+  m.set_scenario_path(sc.path);
+  m.set_scenario_text(sc.canonical_text);
+  m.set_scenario_sha256(sc.sha256);
+  m.set_seed(seed);
+  m.set_build_flags(buildFlags());
+  m.set_log_format_version(kLogFormatVersion);
+  for (auto& [k, v] : libraryVersions()) {
+    auto* l = m.add_library();
+    l->set_name(k);
+    l->set_version(v);
+  }
+  return m;
+}
+
 SimulationConfig simulationConfig(const proto::Scenario& s, std::uint64_t seed) {
   SimulationConfig c;
   c.seed = seed;
@@ -198,20 +215,8 @@ struct Run {
   std::string path(const char* f) const { return opt.out_dir + "/" + f; }
 
   proto::Manifest manifest() const {
-    proto::Manifest m;
-    m.set_ttsim_version(ttsimVersion());
-    m.set_scenario_path(sc.path);
-    m.set_scenario_text(sc.canonical_text);
-    m.set_scenario_sha256(sc.sha256);
-    m.set_seed(opt.seed);
+    proto::Manifest m = runManifest(sc, opt.seed);
     m.set_trials(static_cast<std::uint32_t>(plan.size()));
-    m.set_build_flags(buildFlags());
-    m.set_log_format_version(kLogFormatVersion);
-    for (auto& [k, v] : libraryVersions()) {
-      auto* l = m.add_library();
-      l->set_name(k);
-      l->set_version(v);
-    }
     for (const auto& p : sc.scenario.plugin()) {
       if (p.has_library()) {
         // Resolved as the registry resolves it: relative paths are from the scenario's folder.

@@ -79,6 +79,10 @@ std::vector<std::pair<std::string, std::string>> libraryVersions();
 std::string buildFlags();
 std::string ttsimVersion();
 
+/// The manifest of a run of `scenario` with `seed`: version, scenario text and hash, build
+/// flags, library versions (trial count and plugin hashes are the study's to add).
+proto::Manifest runManifest(const LoadedScenario& scenario, std::uint64_t seed);
+
 /// Simulation settings from a scenario's engine section.
 SimulationConfig simulationConfig(const proto::Scenario& s, std::uint64_t seed);
 
