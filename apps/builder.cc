@@ -8,10 +8,29 @@ namespace ttsim::app {
 
 SimulationBuilder simulationBuilder() {
   return [](Simulation& sim, const LoadedScenario& sc) {
-    models::addWorld(sim, sc);
+    // What the world lends to plugins. Plugins keep the objects they look up (owned by the
+    // Simulation), not this directory, so it may end with the builder.
+    Services services;
+    models::ArmBinding arm;
+    if (sc.scenario.has_arm()) {
+      switch (sc.scenario.arm().backend()) {
+        case proto::ArmSection::BACKEND_UNSPECIFIED:
+        case proto::ArmSection::SIMULATED:
+          arm = models::simulatedArm(sc);
+          break;
+        default:
+          throw ScenarioError({{sc.path, 0, 0,
+                                "arm.backend = " +
+                                    proto::ArmSection::Backend_Name(sc.scenario.arm().backend()) +
+                                    ": expected SIMULATED (no other backend is built in)"}});
+      }
+    }
+    models::addWorld(sim, sc, std::move(arm), services);
     const auto& registry = plugins::builtinRegistry();
     for (const auto& spec : sc.scenario.plugin()) {
-      sim.add(registry.create({spec, sc.scenario, dirOf(sc.path)}));
+      PluginArgs args{spec, sc.scenario, dirOf(sc.path)};
+      args.services = &services;
+      sim.add(registry.create(args));
     }
   };
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/services.h"
 #include "engine/simulation.h"
 #include "scenario.pb.h"
 
@@ -17,6 +18,8 @@ struct PluginArgs {
   const proto::PluginSpec& spec;
   const proto::Scenario& scenario;
   std::string scenario_dir;  ///< for resolving relative paths
+  /// What the world lends to plugins (the arm as "arm"); null when there is no world.
+  const Services* services = nullptr;
 };
 
 using PluginFactory = std::function<std::unique_ptr<Component>(const PluginArgs&)>;

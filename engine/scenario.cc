@@ -330,7 +330,7 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
 
   // plugins: unique names, known types or a library, non-negative latency
   {
-    std::set<std::string> names = {"launcher", "ball", "cameras", "referee", "tracer", "engine", "arm"};
+    std::set<std::string> names = {"launcher", "ball", "cameras", "referee", "tracer", "engine", "arm", "racket", "oracle"};
     for (int i = 0; i < s.plugin_size(); ++i) {
       const auto& p = s.plugin(i);
       const Checker pc = root.child("plugin", i);
@@ -354,6 +354,19 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
       for (int j = 0; j < p.subscribe_size(); ++j) {
         if (p.subscribe(j).empty()) pc.fail("subscribe", "\"\"", "a topic name", j);
       }
+    }
+  }
+
+  // arm: a posture has one angle per joint (the limits are the arm's: checked when it is built)
+  if (s.has_arm()) {
+    const Checker ac = root.child("arm");
+    const auto& q = s.arm().initial_q_rad();
+    if (q.size() != 0 && q.size() != 7) {
+      ac.fail("initial_q_rad", std::to_string(q.size()) + " values",
+              "7 joint angles in rad (or none for the rest posture)");
+    }
+    for (int j = 0; j < q.size(); ++j) {
+      if (!std::isfinite(q.Get(j))) ac.fail("initial_q_rad", Checker::fmt(q.Get(j)), "a finite angle in rad", j);
     }
   }
 

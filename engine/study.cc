@@ -102,7 +102,7 @@ const char* outcomeName(proto::Outcome o) { return proto::Outcome_Name(o).c_str(
 
 std::string csvHeader() {
   return "trial,phase,outcome,success,serve_landing_x_m,serve_landing_y_m,return_landing_x_m,"
-         "return_landing_y_m,landing_error_m,reward,sim_time_s,events,digest\n";
+         "return_landing_y_m,landing_error_m,reward,sim_time_s,events,digest,metrics\n";
 }
 
 std::string fmtNum(double v) {
@@ -120,7 +120,12 @@ std::string csvRow(const proto::TrialRecord& r) {
      << opt(r.has_return_landing_m(), r.return_landing_m().x()) << ","
      << opt(r.has_return_landing_m(), r.return_landing_m().y()) << ","
      << fmtNum(r.landing_error_m()) << "," << fmtNum(r.reward()) << "," << fmtNum(r.sim_time_s())
-     << "," << r.event_count() << "," << Sha256::hex(r.digest()) << "\n";
+     << "," << r.event_count() << "," << Sha256::hex(r.digest()) << ",";
+  // The trial's metrics as name=value pairs, in the order they were reported.
+  for (int i = 0; i < r.metric_size(); ++i) {
+    os << (i ? ";" : "") << r.metric(i).name() << "=" << fmtNum(r.metric(i).value());
+  }
+  os << "\n";
   return os.str();
 }
 

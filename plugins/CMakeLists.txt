@@ -1,5 +1,5 @@
 # Submodules of the robot's side, each its own library (added as they land).
-foreach(sub builtin primitives kinematics estimation)
+foreach(sub primitives kinematics estimation player builtin)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -79,6 +79,7 @@ struct RacketState {
   Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();   ///< racket centre
   Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();    ///< unit normal of the hitting face
   Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero(); ///< velocity of the racket centre
+  Eigen::Vector3d w_W_radps = Eigen::Vector3d::Zero(); ///< angular velocity of the racket
 };
 
 /// The arm, simulated or real. Commands take effect at the next 500 Hz control tick.
@@ -110,7 +111,7 @@ class ArmInterface {
   /// Start of the window racketAt answers for: the last two steps, so a ball whose own step
   /// began before the arm's latest step can still evaluate the racket over it.
   virtual double racketWindowStart_s() const = 0;
-  /// Racket centre, normal and velocity at `t_s` inside [racketWindowStart, t1] (C¹ in t:
+  /// Racket centre, normal, velocity and angular velocity at `t_s` inside [racketWindowStart, t1] (C¹ in t:
   /// a cubic Hermite in joint space between each step's end states, then forward
   /// kinematics). For the ball's contact root function.
   /// @throws std::out_of_range if t_s is outside that window by more than 1 ns.

@@ -73,6 +73,10 @@ SimulatedArm::SimulatedArm(std::string name, SimArmConfig config)
     qd_max_[i] = p.joint(i).velocity_max_radps();
     qdd_max_[i] = p.joint(i).acceleration_max_radps2();
   }
+  const auto& rk = p.racket();
+  p_7R_ = {rk.center_in_flange_m().x(), rk.center_in_flange_m().y(), rk.center_in_flange_m().z()};
+  n_7R_ = Eigen::Vector3d(rk.normal_in_flange().x(), rk.normal_in_flange().y(),
+                          rk.normal_in_flange().z()).normalized();
   if (!(config_.guard_preview_s >= 0.0)) {
     throw std::invalid_argument("SimArmConfig.guard_preview_s must be >= 0");
   }
@@ -464,7 +468,7 @@ RacketState SimulatedArm::racketAt(double t_s) const {
   const Vector7d& qda = previous ? qdp_ : qd0_;
   const Vector7d& qb = previous ? q0_ : q1_;
   const Vector7d& qdb = previous ? qd0_ : qd1_;
-  if (b == a) return plant_->racketState(qb, qdb);
+  if (b == a) return racketFromJoints(qb, qdb);
   // Cubic Hermite in joint space between the step's end states (C¹ across steps).
   const double h = b - a;
   const double s = std::min(1.0, std::max(0.0, (t_s - a) / h));
@@ -473,7 +477,25 @@ RacketState SimulatedArm::racketAt(double t_s) const {
                      (-2 * s3 + 3 * s2) * qb + (s3 - s2) * h * qdb;
   const Vector7d qd = (6 * s2 - 6 * s) / h * qa + (3 * s2 - 4 * s + 1) * qda +
                       (-6 * s2 + 6 * s) / h * qb + (3 * s2 - 2 * s) * qdb;
-  return plant_->racketState(q, qd);
+  return racketFromJoints(q, qd);
+}
+
+RacketState SimulatedArm::racketFromJoints(const Vector7d& q, const Vector7d& qd) const {
+  // The DH chain's frames (WamPlant's bodies to 1e-12, ~20x cheaper than realizing a
+  // Simbody state) and the geometric Jacobian: joint i turns about z_{i-1} through o_{i-1}.
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  RacketState r;
+  r.p_W_m = X[7] * p_7R_;
+  r.n_W = X[7].linear() * n_7R_;
+  r.v_W_mps.setZero();
+  r.w_W_radps.setZero();
+  for (int i = 0; i < kDof; ++i) {
+    const Eigen::Vector3d z = X[i].linear().col(2);
+    r.v_W_mps += qd[i] * z.cross(r.p_W_m - X[i].translation());
+    r.w_W_radps += qd[i] * z;
+  }
+  return r;
 }
 
 }  // namespace ttsim::arm

@@ -92,6 +92,9 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   double stepEnd_s() const override { return nsToSeconds(t1_ns_); }
   double racketWindowStart_s() const override { return nsToSeconds(tp_ns_); }
   RacketState racketAt(double t_s) const override;
+  /// Racket state at joint state (q, q̇) by the DH chain and the geometric Jacobian
+  /// (what racketAt evaluates; equals WamPlant::racketState to round-off).
+  RacketState racketFromJoints(const Vector7d& q, const Vector7d& qd) const;
 
   // --- Driving without an engine (tests, benchmarks) ---
   /// Start a trial at time 0 from `q0` at rest (no tick scheduled).
@@ -126,6 +129,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   DhChain chain_;
   PeriodicGrid grid_;
   Vector7d q_rest_, q_min_, q_max_, qd_max_, qdd_max_;
+  Eigen::Vector3d p_7R_ = Eigen::Vector3d::Zero(), n_7R_ = Eigen::Vector3d::UnitY();  // racket in the flange
 
   // Per-trial state.
   TimeNs t_ns_ = 0;                 // the arm's time: always on the control grid

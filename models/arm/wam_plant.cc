@@ -457,11 +457,13 @@ RacketState WamPlant::racketState(const Eigen::Ref<const Vector7d>& q,
   const MobilizedBody& b = m.pins[kDof - 1];
   const Transform X_GR = b.getBodyTransform(m.scratch) * m.X_7R;
   const Vec3 v = b.findStationVelocityInGround(m.scratch, m.p_7R);
+  const Vec3 w = b.getBodyAngularVelocity(m.scratch);
   RacketState r;
   for (int k = 0; k < 3; ++k) {
     r.p_W_m[k] = X_GR.p()[k];
     r.n_W[k] = X_GR.R()[k][2];
     r.v_W_mps[k] = v[k];
+    r.w_W_radps[k] = w[k];
   }
   return r;
 }

@@ -1,8 +1,9 @@
-# ttsim_world: composes the world — launcher, the CVODE ball, cameras, referee, tracer.
+# ttsim_world: composes the world — launcher, the Simbody arm, the CVODE ball, cameras, referee, tracer.
 add_library(ttsim_world STATIC
   launcher.cc
+  oracle.cc
   referee.cc
   tracer.cc
   world.cc)
-target_link_libraries(ttsim_world PUBLIC ttsim_engine ttsim_ball)
+target_link_libraries(ttsim_world PUBLIC ttsim_engine ttsim_ball ttsim_arm)
 ttsim_warnings(ttsim_world)

@@ -93,6 +93,9 @@ void Launcher::onTrialStart(EngineContext& ctx) {
     msg.set_vz(s.v_W.z());
     msg.set_aim_x(s.bounce_W.x());
     msg.set_aim_y(s.bounce_W.y());
+    msg.set_wx(s.w_W.x());
+    msg.set_wy(s.w_W.y());
+    msg.set_wz(s.w_W.z());
     c.publish("ball/serve", msg);
   });
 }

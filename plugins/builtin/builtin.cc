@@ -2,6 +2,7 @@
 
 #include "plugins/builtin/landing_map.h"
 #include "plugins/estimation/ball_estimator.h"
+#include "plugins/player/analytic_player.h"
 
 namespace ttsim::plugins {
 
@@ -9,6 +10,7 @@ void registerBuiltins(PluginRegistry& r) {
   r.add("landing_map", "maps the serve's bounce points over the robot's court (observer)",
         [](const PluginArgs& a) { return std::make_unique<LandingMap>(a); });
   estimation::registerEstimationPlugins(r);
+  player::registerPlayerPlugins(r);
 }
 
 const PluginRegistry& builtinRegistry() {

@@ -59,6 +59,15 @@ void registerEstimationPlugins(PluginRegistry& registry) {
                    throw std::invalid_argument("plugin " + args.spec.name() + ": config " +
                                                errors.text + ": expected a text-format BallEstimatorConfig");
                  }
+                 // The table as the robot knows it: the scenario's (the task's geometry),
+                 // unless the config states its own belief.
+                 const auto& w = args.scenario.world();
+                 const auto& t = w.table();
+                 const double z_top = t.height_m() - w.base_height_m();
+                 if (!c.has_table_z_top_m()) c.set_table_z_top_m(z_top);
+                 if (!c.has_table_y_near_m()) c.set_table_y_near_m(-t.distance_m());
+                 if (!c.has_table_y_far_m()) c.set_table_y_far_m(-t.distance_m() - t.length_m());
+                 if (!c.has_table_half_width_m()) c.set_table_half_width_m(0.5 * t.width_m());
                  return std::make_unique<BallEstimator>(c, args.spec.name());
                });
 }

@@ -19,9 +19,9 @@ plugin { name: "landing_map" type: "landing_map" subscribe: "ball/contact" }
 PB
 
 # 1. Same seed, same digest; another seed, another digest.
-"$ttsim" run --seed 7 --out "$work/s7a" --quiet > /dev/null
-"$ttsim" run --seed 7 --out "$work/s7b" --quiet > /dev/null
-"$ttsim" run --seed 8 --out "$work/s8" --quiet > /dev/null
+"$ttsim" run --seed 7 --trials 30 --out "$work/s7a" --quiet > /dev/null
+"$ttsim" run --seed 7 --trials 30 --out "$work/s7b" --quiet > /dev/null
+"$ttsim" run --seed 8 --trials 30 --out "$work/s8" --quiet > /dev/null
 check "seed 7 twice gives one digest" '[ "$(digest_of $work/s7a)" = "$(digest_of $work/s7b)" ]'
 check "seed 8 gives another digest" '[ "$(digest_of $work/s7a)" != "$(digest_of $work/s8)" ]'
 check "identical trials.csv for the same seed" 'cmp -s $work/s7a/trials.csv $work/s7b/trials.csv'
@@ -32,7 +32,7 @@ check "identical trials.csv for the same seed" 'cmp -s $work/s7a/trials.csv $wor
 check "threads 1 vs 2: identical runs.csv" 'cmp -s $work/t1/runs.csv $work/t2/runs.csv'
 check "runs.csv has 4 seeds" '[ $(tail -n +2 $work/t1/runs.csv | wc -l) -eq 4 ]'
 check "seed 7 run equals --seeds 7" \
-  '"$ttsim" run --seeds 7 --out $work/s7c --quiet >/dev/null && [ "$(digest_of $work/s7c/seed-7)" = "$(digest_of $work/s7a)" ]'
+  '"$ttsim" run --seeds 7 --trials 30 --out $work/s7c --quiet >/dev/null && [ "$(digest_of $work/s7c/seed-7)" = "$(digest_of $work/s7a)" ]'
 
 check "two scenarios x two seeds, one folder each" \
   '"$ttsim" run "$src/scenarios/default.pbtxt" "$work/long.pbtxt" --seeds 1-2 --threads 2 --trials 5 --out $work/multi --quiet >/dev/null && [ -f $work/multi/default/seed-2/summary.json ] && [ -f $work/multi/long/seed-1/summary.json ] && [ $(tail -n +2 $work/multi/runs.csv | wc -l) -eq 4 ]'

@@ -23,7 +23,7 @@ std::string readFile(const std::string& p) {
 
 ValidationEnv env() {
   ValidationEnv e;
-  e.has_builtin_plugin = [](const std::string& t) { return t == "landing_map" || t == "ball_ekf"; };
+  e.has_builtin_plugin = [](const std::string& t) { return t == "landing_map" || t == "ball_ekf" || t == "analytic_player"; };
   return e;
 }
 

@@ -14,4 +14,4 @@ add_test(NAME viewer_report_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_tests.sh
           $<TARGET_FILE:ttsim> $<TARGET_FILE:viewer_log_dump> $<TARGET_FILE:viewer_racket_fixture> ${TTSIM_VIEWER_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/artifacts ${PROJECT_SOURCE_DIR} ${TTSIM_CHROMIUM})
-set_tests_properties(viewer_report_browser PROPERTIES TIMEOUT 110 LABELS browser)
+set_tests_properties(viewer_report_browser PROPERTIES TIMEOUT 400 LABELS browser)

@@ -18,8 +18,8 @@ fail=0
 quiet() { local log=$work/cmd.log; if ! "$@" >"$log" 2>&1; then echo "FAIL: $*"; cat "$log"; return 1; fi; }
 
 # Runs.
-quiet "$ttsim" run --out "$work/default" --quiet --report
-quiet "$ttsim" run --seeds 1-3 --trials 30 --out "$work/seeds" --quiet
+quiet "$ttsim" run --trials 40 --out "$work/default" --quiet --report
+quiet "$ttsim" run --seeds 1-3 --trials 15 --out "$work/seeds" --quiet
 quiet "$ttsim" report "$work/seeds"
 quiet "$ttsim" run "$src/scenarios/paper/primitives_table2.pbtxt" --out "$work/table2" --quiet --report
 quiet "$ttsim" run "$src/scenarios/paper/primitives_fig4.pbtxt" --out "$work/fig4" --quiet

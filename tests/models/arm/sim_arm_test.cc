@@ -511,3 +511,32 @@ TEST(SimulatedArm, FollowsSetpointsFromTheCommandTopic) {
 
 }  // namespace
 }  // namespace ttsim::arm
+
+namespace ttsim::arm {
+namespace {
+
+// The racket the ball sees (DH chain + geometric Jacobian) is the Simbody model's racket:
+// position, normal, velocity and angular velocity at random joint states.
+TEST(SimulatedArm, RacketFromTheDhChainEqualsSimbodysRacket) {
+  SimulatedArm arm("arm", SimArmConfig::defaults());
+  std::uint64_t s = 12345;
+  auto u = [&] {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(s >> 11) * 0x1.0p-53 * 2.0 - 1.0;
+  };
+  for (int k = 0; k < 100; ++k) {
+    Vector7d q, qd;
+    for (int i = 0; i < 7; ++i) {
+      q[i] = 1.5 * u();
+      qd[i] = 3.0 * u();
+    }
+    const RacketState a = arm.racketFromJoints(q, qd), b = arm.plant().racketState(q, qd);
+    EXPECT_LT((a.p_W_m - b.p_W_m).norm(), 1e-12);
+    EXPECT_LT((a.n_W - b.n_W).norm(), 1e-12);
+    EXPECT_LT((a.v_W_mps - b.v_W_mps).norm(), 1e-11);
+    EXPECT_LT((a.w_W_radps - b.w_W_radps).norm(), 1e-11);
+  }
+}
+
+}  // namespace
+}  // namespace ttsim::arm

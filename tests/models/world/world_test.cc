@@ -13,7 +13,13 @@
 namespace ttsim::models {
 namespace {
 
-LoadedScenario sc() { return loadDefaultScenario(); }
+// The default scenario's serves and sensing without its arm (whose resting racket would be
+// in some serves' way): these tests are about the ball, the launcher and the referee.
+LoadedScenario sc() {
+  LoadedScenario s = loadDefaultScenario();
+  s.scenario.clear_arm();
+  return s;
+}
 
 class ContactLog : public Component {
  public:
@@ -50,7 +56,7 @@ TEST(Launcher, PaperServesLandInTheirAreaOnTheRobotsCourt) {
     EXPECT_TRUE(geo.onRobotCourt(first.px(), first.py()));
     EXPECT_EQ(first.px(), rec.serve_landing_m().x());
     EXPECT_EQ(log.handled_at.front(), ceilToNs(first.t_s()));
-    EXPECT_EQ(rec.outcome(), proto::NOT_RETURNED);  // no robot yet
+    EXPECT_EQ(rec.outcome(), proto::NOT_RETURNED);  // no arm in this world
     EXPECT_EQ(rec.landing_error_m(), 5.0);
     min_x = std::min(min_x, first.px());
     max_x = std::max(max_x, first.px());

@@ -1,0 +1,277 @@
+#include "plugins/player/analytic_player.h"
+
+#include <google/protobuf/text_format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "models/arm/arm_params.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
+
+namespace ttsim::player {
+namespace {
+
+// The court as the robot knows it: from the scenario's table and referee (the task's
+// definition, not the ball's truth).
+CourtModel courtOf(const proto::Scenario& s, const proto::AnalyticPlayerConfig& c) {
+  const auto& t = s.world().table();
+  const double y_near = -t.distance_m(), y_far = y_near - t.length_m();
+  const double z_top = t.height_m() - s.world().base_height_m();
+  CourtModel m;
+  m.net_y_m = 0.5 * (y_near + y_far);
+  m.net_top_z_m = z_top + t.net_height_m();
+  const double x = c.has_target_x_m() ? c.target_x_m()
+                   : s.referee().has_target_x_m() ? s.referee().target_x_m() : 0.0;
+  const double y = c.has_target_y_m() ? c.target_y_m()
+                   : s.referee().has_target_y_m() ? s.referee().target_y_m()
+                                                  : 0.5 * (m.net_y_m + y_far);
+  m.target_W = {x, y, z_top + c.ball_radius_m()};
+  return m;
+}
+
+Vector7d restOf(const proto::ArmParams& p) {
+  Vector7d q;
+  for (int i = 0; i < 7; ++i) q[i] = p.rest_q_rad(i);
+  return q;
+}
+
+Vector7d qdMaxOf(const proto::ArmParams& p) {
+  Vector7d q;
+  for (int i = 0; i < 7; ++i) q[i] = p.joint(i).velocity_max_radps();
+  return q;
+}
+
+}  // namespace
+
+AnalyticPlayer::AnalyticPlayer(std::string name, const proto::AnalyticPlayerConfig& config,
+                               arm::ArmInterface& arm, const proto::Scenario& scenario)
+    : Component(std::move(name)),
+      cfg_(config),
+      arm_(arm),
+      planner_(config, kinematics::kinematicParamsFromProto(arm::wam7wParams()),
+               courtOf(scenario, config), qdMaxOf(arm::wam7wParams()),
+               restOf(arm::wam7wParams())),
+      rest_(restOf(arm::wam7wParams())),
+      qd_max_(qdMaxOf(arm::wam7wParams())),
+      chain_(arm::wam7wParams()),
+      guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
+                                               arm::tableBoxFromWorld(scenario.world()))),
+      clearance_m_(arm::wam7wParams().table_stop_distance_m() + config.table_clearance_margin_m()) {
+  rate_hz_ = static_cast<std::int64_t>(arm::wam7wParams().control_rate_hz());
+  period_s_ = 1.0 / static_cast<double>(rate_hz_);
+}
+
+double AnalyticPlayer::nextTick_s(double t_s) const {
+  // Commands take effect at the next control tick; at a tick itself (decide precedes
+  // actuate) that is this one.
+  const TimeNs ns = secondsToNs(t_s);
+  const TimeNs period = kNsPerSecond / rate_hz_;
+  return nsToSeconds(((ns + period - 1) / period) * period);
+}
+
+double AnalyticPlayer::tableDistance(const Vector7d& q) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  return guard_->minDistance(X, clearance_m_ + 0.05).distance_m;
+}
+
+bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  const arm::TableDistance d = guard_->minDistance(X, clearance_m_ + 0.05);
+  if (d.distance_m >= clearance_m_) return true;
+  if (why) {
+    *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +
+           std::to_string(d.distance_m) + " m of the table";
+  }
+  return false;
+}
+
+void AnalyticPlayer::declare(Wiring& wiring) {
+  wiring.subscribe<proto::BallEstimateMsg>(
+      cfg_.estimate_topic(), 0,
+      std::function<void(EngineContext&, const proto::BallEstimateMsg&)>(
+          [this](EngineContext& ctx, const proto::BallEstimateMsg& m) { onEstimate(ctx, m, false); }));
+  wiring.subscribe<proto::BallContact>(
+      "ball/contact", 0,
+      std::function<void(EngineContext&, const proto::BallContact&)>(
+          [this](EngineContext&, const proto::BallContact& c) {
+            if (c.surface() == proto::RACKET && !contact_) {
+              contact_ = true;
+              contact_t_s_ = c.t_s();
+            }
+          }));
+}
+
+void AnalyticPlayer::onTrialStart(EngineContext& ctx) {
+  stages_.swing_s = cfg_.swing_s();
+  stages_.follow_through_s = cfg_.follow_through_s();
+  stages_.return_s = cfg_.return_s();
+  stages_.backswing_fraction = cfg_.backswing_fraction();
+  speed_scale_ = 1.0;
+  timing_offset_s_ = 0.0;
+  if (cfg_.has_teacher()) {
+    const auto& v = cfg_.teacher();
+    RngStream& rng = ctx.rng("teacher");
+    stages_.swing_s *= 1.0 + v.duration_jitter() * rng.uniform(-1.0, 1.0);
+    stages_.follow_through_s *= 1.0 + v.duration_jitter() * rng.uniform(-1.0, 1.0);
+    stages_.backswing_fraction *= 1.0 + v.backswing_jitter() * rng.uniform(-1.0, 1.0);
+    speed_scale_ = 1.0 + v.speed_jitter() * rng.uniform(-1.0, 1.0);
+    timing_offset_s_ = v.timing_sigma_s() * rng.normal();
+  }
+  stroke_.reset();
+  plan_ = HitPlan{};
+  planned_ = gave_up_ = contact_ = false;
+  replans_ = 0;
+  unreachable_.clear();
+  first_plan_s_ = contact_t_s_ = 0.0;
+  first_state_.setZero();
+  racket_error_m_ = -1.0;
+  velocity_reward_ = 0.0;
+  eval_timer_ = await_timer_ = 0;
+  demo_.Clear();
+  if (cfg_.record_demonstration()) {
+    demo_.set_sample_period_s(period_s_);
+    ctx.schedulePeriodic(static_cast<std::uint64_t>(rate_hz_), 1, 0, Phase::kRecord,
+                         [this](EngineContext& c) {
+                           if (!planned_) return;
+                           if (demo_.q_rad_size() == 0) demo_.set_t0_s(c.nowSeconds());
+                           if (c.nowSeconds() > stroke_->endTime_s() + 0.05) return;
+                           const arm::ArmState s = arm_.state();
+                           for (int i = 0; i < 7; ++i) demo_.add_q_rad(s.q_rad[i]);
+                         });
+  }
+}
+
+void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m,
+                                bool awaited) {
+  if (!m.valid() || !m.hit_valid() || m.hit_size() != 6) return;
+  const double now = ctx.nowSeconds();
+  const double t_hit = m.hit_t_s() + timing_offset_s_;
+  const Eigen::Vector3d p(m.hit(0), m.hit(1), m.hit(2)), v(m.hit(3), m.hit(4), m.hit(5));
+  if (!awaited && t_hit - now > cfg_.plan_horizon_s()) {
+    // Awaiting: look at this prediction again when the hit is within the horizon, unless a
+    // newer one arrives first.
+    if (await_timer_ != 0) ctx.cancel(await_timer_);
+    await_timer_ = ctx.scheduleAt(secondsToNs(t_hit - cfg_.plan_horizon_s()), Phase::kDecide,
+                                  [this, m](EngineContext& c) {
+                                    await_timer_ = 0;
+                                    onEstimate(c, m, true);
+                                  });
+    return;
+  }
+  if (planned_) {
+    if (t_hit - now < cfg_.replan_cutoff_s()) return;  // committed to the swing
+    if ((p - plan_.p_ball_W).norm() < cfg_.replan_tolerance_m() &&
+        std::abs(t_hit - plan_.t_hit_s) < cfg_.replan_tolerance_s()) {
+      return;
+    }
+  }
+  const double t0 = nextTick_s(now);
+  Vector7d q0, qd0, qdd0;
+  if (stroke_) {
+    stroke_->evaluate(t0, q0, qd0, qdd0);
+  } else {
+    q0 = arm_.state().q_rad;
+    qd0.setZero();
+    qdd0.setZero();
+  }
+  const HitPlan h = planner_.plan(
+      t_hit, p, v, planned_ ? plan_.q_hit : rest_, speed_scale_,
+      [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03);
+  if (!h.ok) {
+    if (!planned_) unreachable_ = h.reason;
+    return;
+  }
+  // The stages as configured first; if that stroke leaves the limits or comes too close to
+  // the table, a shallower backswing, then also a shorter follow-through.
+  std::string why;
+  std::shared_ptr<const StrokeTrajectory> stroke;
+  for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
+    StageTimes st = stages_;
+    st.backswing_fraction *= back;
+    st.follow_through_s *= ft;
+    stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
+                        cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
+                        [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
+    if (stroke) break;
+  }
+  if (!stroke) {
+    if (!planned_) unreachable_ = why;
+    return;
+  }
+  if (!arm_.commandTrajectory(stroke, h.t_hit_s)) {
+    if (!planned_) unreachable_ = "the arm rejected the hitting configuration";
+    return;
+  }
+  if (planned_) {
+    ++replans_;
+  } else {
+    first_plan_s_ = now;
+    for (int i = 0; i < 6; ++i) first_state_[i] = m.x_size() == 6 ? m.x(i) : 0.0;
+  }
+  // At the first control tick at or after the hit: the velocity reward and the racket's
+  // distance from its planned place (from the arm's last two steps, which cover the hit).
+  if (eval_timer_ != 0) ctx.cancel(eval_timer_);
+  eval_timer_ = ctx.scheduleAt(secondsToNs(nextTick_s(h.t_hit_s)), Phase::kRecord,
+                               [this](EngineContext&) {
+                                 eval_timer_ = 0;
+                                 const arm::ArmState s = arm_.state();
+                                 velocity_reward_ = std::exp(-(plan_.qd_hit - s.qd_radps).norm());
+                                 const double t = std::max(plan_.t_hit_s, arm_.racketWindowStart_s());
+                                 racket_error_m_ = (arm_.racketAt(t).p_W_m - plan_.p_racket_W).norm();
+                               });
+  planned_ = true;
+  unreachable_.clear();
+  plan_ = h;
+  stroke_ = std::move(stroke);
+}
+
+void AnalyticPlayer::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
+  ctx.reportMetric("planned", planned_ ? 1.0 : 0.0);
+  ctx.reportMetric("unreachable", !planned_ && !unreachable_.empty() ? 1.0 : 0.0);
+  ctx.reportMetric("replans", replans_);
+  if (planned_) ctx.reportMetric("lead_s", plan_.t_hit_s - first_plan_s_);
+  if (racket_error_m_ >= 0.0) {
+    ctx.reportMetric("velocity_reward", velocity_reward_);
+    ctx.reportMetric("hit_error_m", racket_error_m_);
+  }
+  if (cfg_.record_demonstration() && planned_) {
+    demo_.set_contact(contact_);
+    if (contact_) demo_.set_contact_t_s(contact_t_s_);
+    demo_.set_planned_hit_t_s(plan_.t_hit_s);
+    for (int k = 0; k < 3; ++k) demo_.add_ball_at_hit(plan_.p_ball_W[k]);
+    for (int k = 0; k < 3; ++k) demo_.add_ball_at_hit(plan_.v_in_W[k]);
+    for (int k = 0; k < 3; ++k) demo_.add_racket_position_m(plan_.p_racket_W[k]);
+    for (int k = 0; k < 3; ++k) demo_.add_racket_velocity_mps(plan_.racket.v_W[k]);
+    for (int k = 0; k < 3; ++k) demo_.add_racket_normal(plan_.racket.n_W[k]);
+    for (int i = 0; i < 7; ++i) demo_.add_q_hit_rad(plan_.q_hit[i]);
+    for (int i = 0; i < 7; ++i) demo_.add_qd_hit_rad(plan_.qd_hit[i]);
+    for (int i = 0; i < 6; ++i) demo_.add_ball_state_s(first_state_[i]);
+    *record.mutable_demonstration() = demo_;
+  }
+}
+
+void registerPlayerPlugins(PluginRegistry& registry) {
+  registry.add(
+      "analytic_player",
+      "biomimetic player of Mülling et al. 2011: hitting plane, racket law, IK, quintic stages",
+      [](const PluginArgs& args) -> std::unique_ptr<Component> {
+        proto::AnalyticPlayerConfig c;
+        std::string errors;
+        google::protobuf::TextFormat::Parser parser;
+        if (!parser.ParseFromString(args.spec.config(), &c)) {
+          throw std::invalid_argument("plugin " + args.spec.name() +
+                                      ": config: expected a text-format AnalyticPlayerConfig");
+        }
+        arm::ArmInterface* arm =
+            args.services ? args.services->find<arm::ArmInterface>("arm") : nullptr;
+        if (arm == nullptr) {
+          throw std::invalid_argument("plugin " + args.spec.name() +
+                                      ": expected an arm in the world (add an `arm {}` section)");
+        }
+        return std::make_unique<AnalyticPlayer>(args.spec.name(), c, *arm, args.scenario);
+      });
+}
+
+}  // namespace ttsim::player

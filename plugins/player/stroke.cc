@@ -1,0 +1,190 @@
+#include "plugins/player/stroke.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace ttsim::player {
+
+HitPlanner::HitPlanner(const proto::AnalyticPlayerConfig& config,
+                       const kinematics::WamKinematicParams& kin, const CourtModel& court,
+                       const Vector7d& qd_max, const Vector7d& rest)
+    : cfg_(config), kin_(kin), court_(court), qd_max_(qd_max), rest_(rest) {
+  flight_.g_mps2 = cfg_.gravity_mps2();
+  flight_.drag_k_per_m = cfg_.drag_k_per_m();
+  if (!(cfg_.flight_time_min_s() > 0 && cfg_.flight_time_max_s() >= cfg_.flight_time_min_s() &&
+        cfg_.flight_time_step_s() > 0)) {
+    throw std::invalid_argument(
+        "flight_time_min_s/max_s/step_s: expected 0 < min <= max and a positive step");
+  }
+  if (!(cfg_.swing_s() > 0 && cfg_.follow_through_s() > 0 && cfg_.return_s() > 0)) {
+    throw std::invalid_argument("swing_s, follow_through_s, return_s: expected positive durations");
+  }
+  if (!(cfg_.racket_restitution() >= 0 && cfg_.racket_restitution() <= 1)) {
+    throw std::invalid_argument("racket_restitution: expected a value in [0, 1]");
+  }
+}
+
+HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
+                         const Eigen::Vector3d& v_in, const Vector7d& q_seed,
+                         double speed_scale, const Clearance& clearance,
+                         double wanted_m) const {
+  HitPlan h;
+  h.t_hit_s = t_hit_s;
+  h.p_ball_W = p_ball;
+  h.v_in_W = v_in;
+  const double eps = cfg_.racket_restitution();
+  const double clear_z = court_.net_top_z_m + cfg_.ball_radius_m() + cfg_.net_clearance_m();
+  // The return flight: the candidate flight time that clears the net with the slowest racket.
+  double best_speed = std::numeric_limits<double>::infinity();
+  const int n = static_cast<int>(
+      std::floor((cfg_.flight_time_max_s() - cfg_.flight_time_min_s()) / cfg_.flight_time_step_s() +
+                 1e-9));
+  for (int i = 0; i <= n; ++i) {
+    const double T = cfg_.flight_time_min_s() + i * cfg_.flight_time_step_s();
+    Eigen::Vector3d v_out;
+    if (!solveOutgoingVelocity(flight_, p_ball, court_.target_W, T, v_out)) continue;
+    const double z_net = heightAtPlane(flight_, p_ball, v_out, court_.net_y_m, T + 0.1);
+    if (!(z_net >= clear_z)) continue;
+    if ((v_out - v_in).norm() == 0.0) continue;
+    const RacketAim aim = racketFor(v_in, v_out, eps);
+    if (aim.v_W.norm() < best_speed) {
+      best_speed = aim.v_W.norm();
+      h.flight_time_s = T;
+      h.v_out_W = v_out;
+      h.racket = aim;
+    }
+  }
+  if (!std::isfinite(best_speed)) {
+    h.reason = "no return flight clears the net";
+    return h;
+  }
+  h.racket.v_W *= speed_scale;
+  // The racket centre sits behind the ball along the normal at the moment of contact.
+  h.p_racket_W = p_ball - (cfg_.ball_radius_m() + 0.5 * cfg_.racket_thickness_m()) * h.racket.n_W;
+  kinematics::IkOptions o;
+  o.posture = rest_;
+  o.limit_margin_rad = cfg_.limit_margin_rad();
+  kinematics::IkResult ik = kin_.solveIk(h.p_racket_W, h.racket.n_W, q_seed, o, h.q_hit);
+  if (clearance && (!ik.converged || clearance(h.q_hit) < wanted_m)) {
+    double best = ik.converged ? clearance(h.q_hit) : -std::numeric_limits<double>::infinity();
+    for (int j : {0, 2}) {
+      for (double turn : {-0.5, 0.5}) {
+        Vector7d seed = rest_, q;
+        seed[j] += turn;
+        const kinematics::IkResult r = kin_.solveIk(h.p_racket_W, h.racket.n_W, seed, o, q);
+        if (!r.converged) continue;
+        const double c = clearance(q);
+        if (c > best) {
+          best = c;
+          ik = r;
+          h.q_hit = q;
+        }
+      }
+    }
+  }
+  if (!ik.converged) {
+    std::ostringstream os;
+    os << "unreachable: IK residual " << ik.position_error_m << " m, " << ik.angle_error_rad
+       << " rad";
+    h.reason = os.str();
+    return h;
+  }
+  // Joint velocity at the hit: the least-norm q̇ with racket velocity v_R and no rotation.
+  Eigen::Isometry3d X;
+  kinematics::Matrix67d J;
+  kin_.racketJacobian(h.q_hit, X, J);
+  Eigen::Matrix<double, 6, 1> b;
+  b << h.racket.v_W, Eigen::Vector3d::Zero();
+  const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose();
+  h.qd_hit = J.transpose() * JJt.ldlt().solve(b);
+  for (int i = 0; i < 7; ++i) {
+    if (!(std::abs(h.qd_hit[i]) <= cfg_.velocity_margin() * qd_max_[i])) {
+      std::ostringstream os;
+      os << "unreachable: joint " << i + 1 << " would need " << h.qd_hit[i] << " rad/s at the hit";
+      h.reason = os.str();
+      return h;
+    }
+  }
+  h.ok = true;
+  return h;
+}
+
+StrokeTrajectory::StrokeTrajectory(std::vector<arm::QuinticTrajectory> segments)
+    : segments_(std::move(segments)) {
+  if (segments_.empty()) throw std::invalid_argument("StrokeTrajectory: no segments");
+}
+
+void StrokeTrajectory::evaluate(double t, Vector7d& q, Vector7d& qd, Vector7d& qdd) const {
+  for (std::size_t i = 0; i + 1 < segments_.size(); ++i) {
+    if (t < segments_[i].endTime_s()) {
+      segments_[i].evaluate(t, q, qd, qdd);
+      return;
+    }
+  }
+  segments_.back().evaluate(t, q, qd, qdd);
+}
+
+namespace {
+
+Vector7d clampInto(const Vector7d& q, const kinematics::WamKinematics& kin, double margin) {
+  const auto& p = kin.params();
+  return q.cwiseMax(p.q_min_rad + Vector7d::Constant(margin))
+      .cwiseMin(p.q_max_rad - Vector7d::Constant(margin));
+}
+
+}  // namespace
+
+std::shared_ptr<const StrokeTrajectory> planStroke(
+    const HitPlan& hit, double t0, const Vector7d& q0, const Vector7d& qd0, const Vector7d& qdd0,
+    const StageTimes& st, const Vector7d& rest, const kinematics::WamKinematics& kin,
+    const Vector7d& qd_max, double velocity_margin, double margin, std::string* why,
+    const ClearanceCheck& clear) {
+  const double lead = hit.t_hit_s - t0;
+  if (lead < 0.08) {
+    if (why) *why = "too late: " + std::to_string(lead) + " s before the hit";
+    return nullptr;
+  }
+  const Vector7d zero = Vector7d::Zero();
+  std::vector<arm::QuinticTrajectory> seg;
+  const double prepare_s = lead - st.swing_s;
+  if (prepare_s >= 0.1) {
+    const Vector7d q_back =
+        clampInto(hit.q_hit - st.backswing_fraction * st.swing_s * hit.qd_hit, kin, margin);
+    seg.emplace_back(t0, prepare_s, q0, qd0, qdd0, q_back, zero, zero);
+    seg.emplace_back(t0 + prepare_s, st.swing_s, q_back, zero, zero, hit.q_hit, hit.qd_hit, zero);
+  } else {
+    seg.emplace_back(t0, lead, q0, qd0, qdd0, hit.q_hit, hit.qd_hit, zero);
+  }
+  // Follow-through: a quintic from the hit velocity to rest covers half of v·T.
+  const Vector7d q_ft = clampInto(hit.q_hit + 0.5 * st.follow_through_s * hit.qd_hit, kin, margin);
+  seg.emplace_back(hit.t_hit_s, st.follow_through_s, hit.q_hit, hit.qd_hit, zero, q_ft, zero, zero);
+  seg.emplace_back(hit.t_hit_s + st.follow_through_s, st.return_s, q_ft, zero, zero, rest, zero, zero);
+  auto stroke = std::make_shared<StrokeTrajectory>(std::move(seg));
+  // Feasibility, sampled: inside the limits, below the velocity limits.
+  Vector7d q, qd, qdd;
+  const auto& p = kin.params();
+  int k = 0;
+  for (double t = t0; t <= stroke->endTime_s(); t += 0.005, ++k) {
+    stroke->evaluate(t, q, qd, qdd);
+    if (clear && k % 2 == 0 && !clear(q, why)) {
+      if (why) *why += " at " + std::to_string(t - hit.t_hit_s) + " s from the hit";
+      return nullptr;
+    }
+    for (int i = 0; i < 7; ++i) {
+      if (q[i] < p.q_min_rad[i] || q[i] > p.q_max_rad[i]) {
+        if (why) *why = "stroke leaves the limits of joint " + std::to_string(i + 1);
+        return nullptr;
+      }
+      if (std::abs(qd[i]) > velocity_margin * qd_max[i]) {
+        if (why) *why = "stroke exceeds the velocity limit of joint " + std::to_string(i + 1);
+        return nullptr;
+      }
+    }
+  }
+  return stroke;
+}
+
+}  // namespace ttsim::player

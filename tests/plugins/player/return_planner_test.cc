@@ -1,0 +1,96 @@
+// The analytic player's return planning: shooting against closed forms, the racket law
+// against its own inverse and against the world's impact law (two implementations).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "models/ball/ball_model.h"
+#include "models/ball/racket.h"
+#include "plugins/player/return_planner.h"
+
+namespace ttsim::player {
+namespace {
+
+TEST(ReturnPlanner, DragFreeShootingIsTheBallisticClosedForm) {
+  FlightModel m;
+  m.drag_k_per_m = 0.0;
+  const Eigen::Vector3d p0(0.1, 0.0, -0.5), target(-0.2, -2.355, -0.89);
+  for (double T : {0.45, 0.6, 0.9}) {
+    Eigen::Vector3d v;
+    ASSERT_TRUE(solveOutgoingVelocity(m, p0, target, T, v));
+    Eigen::Vector3d expected = (target - p0) / T;
+    expected.z() += 0.5 * m.g_mps2 * T;
+    EXPECT_LT((v - expected).norm(), 1e-12) << T;
+  }
+}
+
+TEST(ReturnPlanner, DragShootingLandsOnTargetAndNeedsMoreSpeed) {
+  FlightModel drag, vacuum;
+  vacuum.drag_k_per_m = 0.0;
+  const Eigen::Vector3d p0(0.0, 0.0, -0.45), target(0.3, -2.4, -0.89);
+  Eigen::Vector3d v_drag, v_vac;
+  ASSERT_TRUE(solveOutgoingVelocity(drag, p0, target, 0.6, v_drag));
+  ASSERT_TRUE(solveOutgoingVelocity(vacuum, p0, target, 0.6, v_vac));
+  Eigen::Vector3d p = p0, v = v_drag;
+  fly(drag, p, v, 0.6);
+  EXPECT_LT((p - target).norm(), 1e-6);
+  EXPECT_GT(v_drag.norm(), v_vac.norm() * 1.02);
+}
+
+TEST(ReturnPlanner, HeightAtPlaneOfAParabola) {
+  FlightModel m;
+  m.drag_k_per_m = 0.0;
+  const Eigen::Vector3d p0(0, 0, 0), v0(0, -4, 2);
+  // Crosses y = -1 at t = 0.25 s: z = 2·0.25 − ½ g 0.25².
+  const double z = heightAtPlane(m, p0, v0, -1.0, 2.0);
+  EXPECT_NEAR(z, 0.5 - 0.5 * m.g_mps2 * 0.0625, 1e-4);  // linear interpolation in a 2 ms step
+}
+
+TEST(ReturnPlanner, RacketLawInvertsExactly) {
+  const double eps = 0.78;
+  const Eigen::Vector3d v_in(-0.4, 3.9, -0.2);
+  for (const Eigen::Vector3d& v_out :
+       {Eigen::Vector3d(0.1, -4.0, 2.0), Eigen::Vector3d(-1.0, -5.5, 1.0), Eigen::Vector3d(0, -3, 3)}) {
+    const RacketAim a = racketFor(v_in, v_out, eps);
+    EXPECT_NEAR(a.n_W.norm(), 1.0, 1e-15);
+    EXPECT_LT((reflect(v_in, a, eps) - v_out).norm(), 1e-12);
+    EXPECT_LT(a.n_W.cross(a.v_W).norm(), 1e-12);  // the racket moves along its normal
+  }
+  EXPECT_THROW(racketFor(v_in, v_in, eps), std::invalid_argument);
+  EXPECT_THROW(racketFor(v_in, -v_in, 1.5), std::invalid_argument);
+}
+
+// The world's ball meets a racket moving as planned and leaves with the planned velocity
+// (up to gravity and drag over the last integrator step: the world flies with drag off here).
+TEST(ReturnPlanner, WorldImpactLawAgreesWithThePlannersLaw) {
+  proto::BallModelConfig cfg;
+  cfg.mutable_flight()->set_drag_enabled(false);
+  cfg.mutable_flight()->set_magnus_enabled(false);
+  cfg.mutable_contact()->set_racket_restitution(0.78);
+  cfg.mutable_contact()->set_racket_friction(0.0);
+  ball::BallModel ball(cfg, "ball");
+  const Eigen::Vector3d p_hit(0.0, 0.0, -0.45), v_in(0.2, 3.5, -0.3), v_out(0.1, -4.2, 1.6);
+  const RacketAim aim = racketFor(v_in, v_out, 0.78);
+  const double t_hit = 0.2;
+  // Racket centre at contact: behind the ball along the normal by radius + half thickness.
+  const double r = 0.02, h = 0.01;
+  const Eigen::Vector3d c_hit = p_hit - (r + 0.5 * h) * aim.n_W;
+  ball::ScriptedRacket racket(t_hit, c_hit, aim.n_W, aim.v_W);
+  ball.setRacket(&racket);
+  // Launch so that the ball (free flight, gravity only) is at p_hit with v_in at t_hit.
+  const double g = 9.81;
+  const Eigen::Vector3d v0 = v_in + Eigen::Vector3d(0, 0, g * t_hit);
+  const Eigen::Vector3d p0 = p_hit - v0 * t_hit + Eigen::Vector3d(0, 0, 0.5 * g * t_hit * t_hit);
+  ball.launch(0.0, p0, v0, Eigen::Vector3d::Zero());
+  for (int i = 0; i < 2000 && ball.contacts().empty(); ++i) {
+    ball.advanceToSeconds(ball.integratorTime() + 1e-3);
+  }
+  ASSERT_FALSE(ball.contacts().empty());
+  const auto& c = ball.contacts().front();
+  EXPECT_EQ(c.surface, proto::RACKET);
+  EXPECT_NEAR(c.t_s, t_hit, 1e-6);
+  EXPECT_LT((c.v_out_W - v_out).norm(), 1e-4);
+}
+
+}  // namespace
+}  // namespace ttsim::player

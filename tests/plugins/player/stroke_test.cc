@@ -1,0 +1,89 @@
+// The hitting plan in joint space and the staged quintic stroke.
+#include <gtest/gtest.h>
+
+#include "models/arm/arm_params.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
+#include "plugins/player/stroke.h"
+
+namespace ttsim::player {
+namespace {
+
+struct Fixture {
+  proto::AnalyticPlayerConfig cfg;
+  kinematics::WamKinematicParams kin = kinematics::kinematicParamsFromProto(arm::wam7wParams());
+  CourtModel court{{0.0, -2.355, -0.89}, -1.67, -0.7575};
+  Vector7d qd_max, rest;
+  Fixture() {
+    for (int i = 0; i < 7; ++i) {
+      qd_max[i] = arm::wam7wParams().joint(i).velocity_max_radps();
+      rest[i] = arm::wam7wParams().rest_q_rad(i);
+    }
+  }
+  HitPlanner planner() const { return HitPlanner(cfg, kin, court, qd_max, rest); }
+};
+
+TEST(HitPlanner, JointHitStateRealisesTheRacketPlan) {
+  Fixture f;
+  const HitPlanner planner = f.planner();
+  const HitPlan h = planner.plan(1.0, {0.05, 0.0, -0.45}, {-0.3, 3.6, 0.4}, f.rest);
+  ASSERT_TRUE(h.ok) << h.reason;
+  const Eigen::Isometry3d X = planner.kinematics().racketPose(h.q_hit);
+  EXPECT_LT((X.translation() - h.p_racket_W).norm(), 1e-4);
+  EXPECT_LT(std::acos(std::min(1.0, X.linear().col(2).dot(h.racket.n_W))), 1e-3);
+  Eigen::Isometry3d Xj;
+  kinematics::Matrix67d J;
+  planner.kinematics().racketJacobian(h.q_hit, Xj, J);
+  const Eigen::Matrix<double, 6, 1> twist = J * h.qd_hit;
+  EXPECT_LT((twist.head<3>() - h.racket.v_W).norm(), 1e-9);
+  EXPECT_LT(twist.tail<3>().norm(), 1e-9);
+  // The planned return clears the net and lands on the target (the planner's own model).
+  Eigen::Vector3d p = h.p_ball_W, v = h.v_out_W;
+  fly(planner.flight(), p, v, h.flight_time_s);
+  EXPECT_LT((p - f.court.target_W).norm(), 1e-6);
+  EXPECT_GE(heightAtPlane(planner.flight(), h.p_ball_W, h.v_out_W, f.court.net_y_m, 2.0),
+            f.court.net_top_z_m + f.cfg.ball_radius_m() + f.cfg.net_clearance_m());
+}
+
+TEST(HitPlanner, UnreachableBallIsRefusedWithAReason) {
+  Fixture f;
+  const HitPlan h = f.planner().plan(1.0, {1.6, 0.0, -0.45}, {0.0, 3.6, 0.4}, f.rest);
+  EXPECT_FALSE(h.ok);
+  EXPECT_NE(h.reason.find("unreachable"), std::string::npos) << h.reason;
+}
+
+TEST(StrokeTrajectory, StagesJoinSmoothlyAndHitAsPlanned) {
+  Fixture f;
+  const HitPlanner planner = f.planner();
+  const HitPlan h = planner.plan(1.0, {0.05, 0.0, -0.45}, {-0.3, 3.6, 0.4}, f.rest);
+  ASSERT_TRUE(h.ok) << h.reason;
+  std::string why;
+  const auto s = planStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{},
+                            f.rest, planner.kinematics(), f.qd_max, 0.9, 0.05, &why);
+  ASSERT_TRUE(s) << why;
+  ASSERT_EQ(s->segments().size(), 4u);  // preparing, hitting, follow-through, return
+  Vector7d q, qd, qdd, q2, qd2, qdd2;
+  s->evaluate(h.t_hit_s, q, qd, qdd);
+  EXPECT_LT((q - h.q_hit).norm(), 1e-12);
+  EXPECT_LT((qd - h.qd_hit).norm(), 1e-9);
+  // C² across every stage boundary: the left limit of segment i (1e-7 s before its end, where
+  // it is still the polynomial) meets segment i + 1 at the boundary.
+  const double dt = 1e-7;
+  for (std::size_t i = 0; i + 1 < s->segments().size(); ++i) {
+    const double t = s->segments()[i].endTime_s();
+    s->segments()[i].evaluate(t - dt, q, qd, qdd);
+    s->segments()[i + 1].evaluate(t, q2, qd2, qdd2);
+    EXPECT_LT((q - q2).norm(), 1e2 * dt) << i;
+    EXPECT_LT((qd - qd2).norm(), 1e3 * dt) << i;
+    EXPECT_LT((qdd - qdd2).norm(), 1e5 * dt) << i;
+  }
+  s->evaluate(s->endTime_s() + 1.0, q, qd, qdd);
+  EXPECT_LT((q - f.rest).norm(), 1e-12);
+  EXPECT_EQ(qd.norm(), 0.0);
+  // Too late to swing: refused.
+  EXPECT_FALSE(planStroke(h, 0.95, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{}, f.rest,
+                          planner.kinematics(), f.qd_max, 0.9, 0.05, &why));
+  EXPECT_NE(why.find("too late"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ttsim::player
