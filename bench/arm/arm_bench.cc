@@ -9,9 +9,12 @@
 //   fd_evals_per_tick  wall time per tick / wall time of one forward-dynamics evaluation
 //                   (realize(Acceleration) of this model, timed at start-up)
 //   vs_rk_merson    speed-up over RungeKuttaMerson at 1e-3 (the naive loop), timed at start-up
+//   cost_vs_default wall time / that of the default model (SemiExplicitEulerDirect 2 ms, no
+//                   friction, no transmission), timed at start-up: the price of an option
 // and the tracking it achieves: max and RMS joint error [rad], racket error at the hit [m].
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <ctime>
 #include <cmath>
 #include <functional>
@@ -40,6 +43,7 @@ std::shared_ptr<QuinticTrajectory> stroke() {
 
 struct Result {
   double max_e = 0, rms_e = 0, hit_e = 0, realizations_per_tick = 0, steps_per_tick = 0;
+  std::int64_t saturated_ticks = 0;
 };
 
 // One simulated second; returns the tracking figures.
@@ -69,6 +73,7 @@ Result oneSecond(SimulatedArm& arm, const JointTrajectory& traj,
   const PlantStats& s = arm.plant().stats();
   r.realizations_per_tick = static_cast<double>(s.realizations) / 500.0;
   r.steps_per_tick = static_cast<double>(s.steps) / 500.0;
+  r.saturated_ticks = arm.loopStats().saturated_ticks;
   return r;
 }
 
@@ -89,6 +94,7 @@ double secondsOf(const std::function<void()>& f, int n) {
 struct Baselines {
   double fd_s = 0.0;        // one forward-dynamics evaluation
   double rk_merson_s = 0.0; // one simulated second with RungeKuttaMerson 1e-3
+  double default_s = 0.0;   // one simulated second with the default model
 };
 const Baselines& baselines() {
   static const Baselines b = [] {
@@ -109,13 +115,18 @@ const Baselines& baselines() {
     for (int rep = 0; rep < 3; ++rep) {
       out.rk_merson_s = std::min(out.rk_merson_s, secondsOf([&] { oneSecond(arm, *traj, nullptr, true); }, 1));
     }
+    SimulatedArm plain("arm", SimArmConfig::defaults());
+    out.default_s = 1e9;
+    for (int rep = 0; rep < 5; ++rep) {
+      out.default_s = std::min(out.default_s, secondsOf([&] { oneSecond(plain, *traj, nullptr, true); }, 2));
+    }
     return out;
   }();
   return b;
 }
 
 void run(benchmark::State& state, IntegratorKind kind, double accuracy, double fixed_step,
-         bool command, bool skip, bool friction = false) {
+         bool command, bool skip, bool friction = false, bool transmission = false) {
   const Baselines& base = baselines();
   SimArmConfig c = SimArmConfig::defaults();
   c.plant.integrator = kind;
@@ -124,6 +135,7 @@ void run(benchmark::State& state, IntegratorKind kind, double accuracy, double f
   c.skip_at_rest = skip;
   c.plant.friction = friction;
   c.compensate_friction = friction;
+  c.plant.cable_transmission = transmission;
   SimulatedArm arm("arm", c);
   const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(c.params));
   const auto traj = stroke();
@@ -144,6 +156,8 @@ void run(benchmark::State& state, IntegratorKind kind, double accuracy, double f
   state.counters["x_realtime_best"] = 1.0 / best;
   state.counters["fd_evals_per_tick"] = mean / 500.0 / base.fd_s;
   state.counters["vs_rk_merson"] = base.rk_merson_s / mean;
+  state.counters["cost_vs_default"] = mean / base.default_s;
+  state.counters["saturated_ticks"] = static_cast<double>(r.saturated_ticks);
   if (command) {
     state.counters["max_err_rad"] = r.max_e;
     state.counters["rms_err_rad"] = r.rms_e;
@@ -176,6 +190,16 @@ void BM_Stroke1s_Friction_RungeKuttaMerson_acc1e3(benchmark::State& s) {
   run(s, IntegratorKind::kRungeKuttaMerson, 1e-3, 0.002, true, true, true);
 }
 BENCHMARK(BM_Stroke1s_Friction_RungeKuttaMerson_acc1e3)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+// With the cable transmission (reflected rotor inertia in the step, motor-side saturation),
+// alone and with friction.
+void BM_Stroke1s_Transmission_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
+  run(s, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, false, true);
+}
+BENCHMARK(BM_Stroke1s_Transmission_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+void BM_Stroke1s_TransmissionFriction_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
+  run(s, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true, true);
+}
+BENCHMARK(BM_Stroke1s_TransmissionFriction_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 // 1 s holding the rest posture: skipped while provably at rest, and integrated.
 TTSIM_ARM_BENCH(BM_Rest1s_SemiExplicitEulerDirect_2ms_skip, kSemiExplicitEulerDirect, 0, 0.002, false, true);
 TTSIM_ARM_BENCH(BM_Rest1s_SemiExplicitEulerDirect_2ms_noskip, kSemiExplicitEulerDirect, 0, 0.002, false, false);

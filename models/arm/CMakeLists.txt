@@ -1,12 +1,13 @@
 # The simulated Barrett WAM.
-#   ttsim_arm_params: the parameter data file (wam7w.pbtxt), embedded, parsed and validated.
+#   ttsim_arm_params: the parameter data file (wam7w.pbtxt), embedded, parsed and validated;
+#                     the cable transmission (transmission.h, Eigen only).
 #   ttsim_arm:        Simbody model, computed-torque controller, safety, the engine model.
 # Only this folder's .cc files include Simbody.h.
 
 ttsim_embed_text(WAM7W_PARAMS_CC kTtsimWam7wParams ${CMAKE_CURRENT_SOURCE_DIR}/wam7w.pbtxt)
-add_library(ttsim_arm_params STATIC arm_params.cc ${WAM7W_PARAMS_CC})
+add_library(ttsim_arm_params STATIC arm_params.cc transmission.cc ${WAM7W_PARAMS_CC})
 target_include_directories(ttsim_arm_params PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ttsim_arm_params PUBLIC ttsim_proto)
+target_link_libraries(ttsim_arm_params PUBLIC ttsim_proto Eigen3::Eigen)
 ttsim_warnings(ttsim_arm_params)
 
 add_library(ttsim_arm STATIC

@@ -3,6 +3,9 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include <Eigen/Core>
+#include <Eigen/SVD>
+
 #include <cmath>
 #include <sstream>
 
@@ -167,6 +170,26 @@ void validateArmParams(const proto::ArmParams& p) {
   }
   if (p.j2mp_size() != kDof * kDof) fail("j2mp (count)", p.j2mp_size(), "49");
   for (int i = 0; i < kDof * kDof; ++i) finite("j2mp[" + std::to_string(i) + "]", p.j2mp(i));
+  {
+    // The transmission inverts j2mp (m2jp = j2mp⁻¹, as libbarrett's LowLevelWam does).
+    Eigen::Matrix<double, kDof, kDof> J;
+    for (int r = 0; r < kDof; ++r) {
+      for (int c = 0; c < kDof; ++c) J(r, c) = p.j2mp(r * kDof + c);
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix<double, kDof, kDof>> svd(J);
+    const double smin = svd.singularValues()(kDof - 1), smax = svd.singularValues()(0);
+    if (!(smin > 1e-9 * smax)) fail("j2mp (smallest singular value)", smin, "an invertible matrix");
+  }
+  if (p.motor_torque_max_nm_size() != kDof) {
+    fail("motor_torque_max_nm (count)", p.motor_torque_max_nm_size(), "7 (one per motor)");
+  }
+  if (p.motor_rotor_inertia_kgm2_size() != kDof) {
+    fail("motor_rotor_inertia_kgm2 (count)", p.motor_rotor_inertia_kgm2_size(), "7 (one per motor)");
+  }
+  for (int i = 0; i < kDof; ++i) {
+    positive("motor_torque_max_nm[" + std::to_string(i) + "]", p.motor_torque_max_nm(i));
+    nonNegative("motor_rotor_inertia_kgm2[" + std::to_string(i) + "]", p.motor_rotor_inertia_kgm2(i));
+  }
   if (!p.has_table_stop_distance_m()) missing("table_stop_distance_m");
   nonNegative("table_stop_distance_m", p.table_stop_distance_m());
   if (!p.has_return_to_rest_s()) missing("return_to_rest_s");

@@ -37,7 +37,8 @@ proto::ArmParams parseArmParams(const std::string& text, const std::string& labe
 
 /// Check a parameter message: schema version, exactly 7 joints with every field set and
 /// finite, q_min < q_max, positive masses, limits and gains, a unit racket normal,
-/// a unit base quaternion, rest posture inside the limits, 49 j2mp entries.
+/// a unit base quaternion, rest posture inside the limits, 49 j2mp entries forming an
+/// invertible matrix, 7 positive motor torque limits and 7 non-negative rotor inertias.
 /// @throws ArmParamsError naming the first failed field.
 void validateArmParams(const proto::ArmParams& params);
 

@@ -9,8 +9,9 @@
 namespace ttsim::arm {
 
 ComputedTorqueController::ComputedTorqueController(const proto::ArmParams& p, FeedForwardAt ff,
-                                                   double eps)
+                                                   double eps, bool cable_transmission)
     : ff_(ff), fric_eps_(eps) {
+  if (cable_transmission) transmission_.emplace(p);
   if (!(eps >= 0.0)) {
     throw std::invalid_argument("ComputedTorqueController: friction_smoothing_radps must be >= 0");
   }
@@ -25,8 +26,9 @@ ComputedTorqueController::ComputedTorqueController(const proto::ArmParams& p, Fe
 
 bool ComputedTorqueController::saturate(Vector7d& tau) const {
   const Vector7d clipped = tau.cwiseMax(-torque_max_).cwiseMin(torque_max_);
-  const bool any = (clipped.array() != tau.array()).any();
+  bool any = (clipped.array() != tau.array()).any();
   tau = clipped;
+  if (transmission_ && transmission_->saturate(tau)) any = true;
   return any;
 }
 

@@ -3,6 +3,7 @@
 // (zero-order hold) by the plant.
 //
 //   τ = ID(q, q̇, q̈_d) [+ τ_friction] + Kp (q_d − q) + Kd (q̇_d − q̇),  τ_i ← clamp(τ_i, ±τmax_i)
+//   [with the cable transmission: τ ← J2MPᵀ clamp(J2MT τ, ±τmax_m), per motor (transmission.h)]
 //
 // The inverse dynamics is evaluated at the measured state (q, q̇) by default — textbook
 // computed torque, and the cheapest: it shares the plant's realization with its next step —
@@ -12,8 +13,11 @@
 // not read that model's integrated state).
 #pragma once
 
+#include <optional>
+
 #include "arm.pb.h"
 #include "models/arm/arm_interface.h"
+#include "models/arm/transmission.h"
 
 namespace ttsim::arm {
 
@@ -30,9 +34,12 @@ class ComputedTorqueController {
   /// Gains and torque limits from validated parameters.
   /// With `friction_smoothing_radps` > 0 the feed-forward also cancels the parameters' joint
   /// friction, b q̇ + c tanh(q̇ / ε), at the feed-forward's velocity (WamPlant's law).
+  /// With `cable_transmission` the torque is also saturated on the motor side (the pucks'
+  /// per-motor limits through J2MT, which couples the differential joints' limits).
   explicit ComputedTorqueController(const proto::ArmParams& params,
                                     FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState,
-                                    double friction_smoothing_radps = 0.0);
+                                    double friction_smoothing_radps = 0.0,
+                                    bool cable_transmission = false);
   FeedForwardAt feedForwardAt() const { return ff_; }
 
   /// The saturated torque for one tick into `torque_Nm`; returns true if any joint was
@@ -46,8 +53,11 @@ class ComputedTorqueController {
   bool feedback(const Vector7d& torque_ff, const Vector7d& q, const Vector7d& qd,
                 const Vector7d& q_d, const Vector7d& qd_d, Vector7d& torque_Nm) const;
 
-  /// Clip each |τ_i| to τmax_i; returns true if any was clipped.
+  /// Clip each |τ_i| to τmax_i, then (with the cable transmission) each motor's torque to its
+  /// limit; returns true if anything was clipped.
   bool saturate(Vector7d& torque_Nm) const;
+  /// The transmission, if the option is on.
+  const CableTransmission* transmission() const { return transmission_ ? &*transmission_ : nullptr; }
 
   const Vector7d& kp() const { return kp_; }
   const Vector7d& kd() const { return kd_; }
@@ -58,6 +68,7 @@ class ComputedTorqueController {
   FeedForwardAt ff_;
   Vector7d fric_b_, fric_c_;
   double fric_eps_;
+  std::optional<CableTransmission> transmission_;
 };
 
 }  // namespace ttsim::arm

@@ -61,7 +61,8 @@ SimulatedArm::SimulatedArm(std::string name, SimArmConfig config)
       config_((validateArmParams(config.params), std::move(config))),
       plant_(std::make_unique<WamPlant>(config_.params, config_.plant)),
       controller_(config_.params, config_.feed_forward,
-                  config_.compensate_friction ? config_.plant.friction_smoothing_radps : 0.0),
+                  config_.compensate_friction ? config_.plant.friction_smoothing_radps : 0.0,
+                  config_.plant.cable_transmission),
       guard_(std::make_unique<TableGuard>(config_.params, config_.table)),
       chain_(config_.params),
       grid_(static_cast<std::uint64_t>(config_.params.control_rate_hz()), 1, 0) {

@@ -41,6 +41,7 @@ proto::ArmStop toProto(const StopRecord& stop);
 struct SimArmConfig {
   /// Validated arm parameters (default: the embedded wam7w.pbtxt).
   proto::ArmParams params;
+  /// plant.cable_transmission also turns on the controller's motor-side saturation.
   PlantOptions plant;
   FeedForwardAt feed_forward = FeedForwardAt::kMeasuredState;
   /// Cancel the parameters' joint friction in the feed-forward (with plant.friction on, the

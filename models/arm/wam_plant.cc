@@ -8,6 +8,7 @@
 
 #include "models/arm/arm_params.h"
 #include "models/arm/simbody_include.h"
+#include "models/arm/transmission.h"
 
 namespace ttsim::arm {
 
@@ -101,6 +102,16 @@ struct WamPlant::Impl {
           std::string("WamPlant: the friction option needs an error-controlled integrator "
                       "(RungeKuttaMerson, RungeKutta3, ...) or SemiExplicitEulerDirect, got ") +
           integratorName(o.integrator));
+    }
+    if (o.cable_transmission && o.integrator != IntegratorKind::kSemiExplicitEulerDirect) {
+      throw std::invalid_argument(
+          std::string("WamPlant: the cable_transmission option (reflected rotor inertia) needs "
+                      "SemiExplicitEulerDirect, got ") +
+          integratorName(o.integrator));
+    }
+    if (o.cable_transmission) {
+      const CableTransmission tr(p);
+      Mr = tr.reflectedInertia();
     }
     if (o.friction && !(o.friction_smoothing_radps > 0.0)) {
       throw std::invalid_argument("WamPlant: friction_smoothing_radps must be > 0");
@@ -241,7 +252,34 @@ struct WamPlant::Impl {
         udot[i] = pins[i].getOneUDot(dstate, SimTK::MobilizerUIndex(0));
         residual[i] = pins[i].getOneU(dstate, SimTK::MobilizerUIndex(0)) + h * udot[i];
       }
-      if (opt.friction) {
+      if (opt.cable_transmission) {
+        // (M + M_r + hB) u₁ = (M + M_r) u₀ + h M u̇₀ with u̇₀ = M⁻¹ F (B = 0 without friction),
+        // i.e. with G = M⁻¹ M_r:  (I + G + h M⁻¹ B) u₁ = u₀ + h u̇₀ + G u₀.
+        Eigen::Matrix<double, kDof, kDof> A, G;
+        for (int c = 0; c < kDof; ++c) {
+          for (int r = 0; r < kDof; ++r) mob[r] = Mr(r, c);
+          matter.multiplyByMInv(dstate, mob, minv_col);
+          for (int r = 0; r < kDof; ++r) G(r, c) = minv_col[r];
+        }
+        A = G;
+        A.diagonal().array() += 1.0;
+        if (opt.friction) {
+          for (int c = 0; c < kDof; ++c) {
+            mob = 0.0;
+            mob[c] = h * fric_b[c];
+            matter.multiplyByMInv(dstate, mob, minv_col);
+            for (int r = 0; r < kDof; ++r) A(r, c) += minv_col[r];
+          }
+        }
+        Vector7d u0, rhs;
+        for (int i = 0; i < kDof; ++i) {
+          u0[i] = pins[i].getOneU(dstate, SimTK::MobilizerUIndex(0));
+          rhs[i] = residual[i];  // u₀ + h u̇₀
+        }
+        rhs.noalias() += G * u0;
+        const Vector7d u1 = A.partialPivLu().solve(rhs);
+        for (int i = 0; i < kDof; ++i) residual[i] = u1[i];
+      } else if (opt.friction) {
         Eigen::Matrix<double, kDof, kDof> A;
         for (int c = 0; c < kDof; ++c) {
           mob = 0.0;
@@ -282,6 +320,7 @@ struct WamPlant::Impl {
   Transform X_G0, X_7R;
   Vec3 p_7R;
   Vector7d fric_b = Vector7d::Zero(), fric_c = Vector7d::Zero();
+  Eigen::Matrix<double, kDof, kDof> Mr = Eigen::Matrix<double, kDof, kDof>::Zero();  // reflected rotor inertia
   double total_mass = 0.0;
   std::unique_ptr<SimTK::Integrator> integ;
   mutable SimTK::State scratch;
@@ -405,6 +444,7 @@ void WamPlant::inverseDynamics(const Eigen::Ref<const Vector7d>& q,
                                                 m.gravity.getBodyForces(m.scratch), m.udot,
                                                 m.residual);
   for (int i = 0; i < kDof; ++i) tau[i] = m.residual[i];
+  if (m.opt.cable_transmission) tau.noalias() += m.Mr * qdd;
 }
 
 void WamPlant::inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd,
@@ -416,6 +456,7 @@ void WamPlant::inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd,
   m.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), m.gravity.getBodyForces(s),
                                                 m.udot, m.residual);
   for (int i = 0; i < kDof; ++i) tau[i] = m.residual[i];
+  if (m.opt.cable_transmission) tau.noalias() += m.Mr * qdd;
 }
 
 void WamPlant::currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const {
@@ -440,6 +481,16 @@ void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,
   }
   m.matter.calcAcceleration(m.scratch, m.mob, m.gravity.getBodyForces(m.scratch), m.udot, m.A_GB);
   for (int i = 0; i < kDof; ++i) qdd[i] = m.udot[i];
+  if (m.opt.cable_transmission) {
+    // (M + M_r) q̈ = F  ⇔  (I + M⁻¹ M_r) q̈ = M⁻¹ F = q̈ without the rotors.
+    Eigen::Matrix<double, kDof, kDof> A;
+    for (int c = 0; c < kDof; ++c) {
+      for (int r = 0; r < kDof; ++r) m.mob[r] = m.Mr(r, c);
+      m.matter.multiplyByMInv(m.scratch, m.mob, m.minv_col);
+      for (int r = 0; r < kDof; ++r) A(r, c) = (r == c ? 1.0 : 0.0) + m.minv_col[r];
+    }
+    qdd = A.partialPivLu().solve(qdd).eval();
+  }
 }
 
 Eigen::Isometry3d WamPlant::racketPose(const Eigen::Ref<const Vector7d>& q) const {

@@ -14,6 +14,9 @@
 // The joints have no mechanical stops in the model: the limits are kept by the controller's
 // safety checks (sim_arm.h), as on the real arm's software limits.
 // Optional joint friction: τ_f = −b q̇ − c tanh(q̇ / ε) (Force::Custom, inside the step).
+// Optional cable transmission (transmission.h): the motors' reflected rotor inertia M_r joins
+// the links' mass matrix, (M(q) + M_r) q̈ = τ − C q̇ − g; the motor-side torque saturation is
+// the controller's (controller.h). Only with kSemiExplicitEulerDirect (see PlantOptions).
 //
 // Only models/arm/*.cc include Simbody.h; this header does not.
 #pragma once
@@ -55,6 +58,12 @@ struct PlantOptions {
   /// part implicit, the error-controlled integrators resolve it.
   bool friction = false;
   double friction_smoothing_radps = 0.01;  ///< ε of the Coulomb tanh
+  /// The cable transmission's reflected rotor inertia M_r = J2MPᵀ diag(J_m) J2MP in the
+  /// dynamics (forward, inverse and the integrated step). Needs kSemiExplicitEulerDirect: it
+  /// solves (I + M⁻¹ M_r) q̈ = M⁻¹ (τ − C q̇ − g) inside its step, which Simbody's Integrator
+  /// classes cannot (their forces cannot depend on q̈). Off: the model is bit-identical to the
+  /// one without the option.
+  bool cable_transmission = false;
 };
 
 /// Integration statistics (for benchmarks and the cycle report).
@@ -96,17 +105,18 @@ class WamPlant {
   const Vector7d& torque() const;
   const PlantStats& stats() const;
 
-  /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) at the integrated state's (q, q̇). Cheaper than
+  /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) [+ M_r q̈ with the cable transmission] at the integrated
+  /// state's (q, q̇). Cheaper than
   /// inverseDynamics(): it shares the integrated state's kinematics with the next step.
   void inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd, Vector7d& torque_Nm) const;
   /// Link frames at the integrated state (as linkFrames(q())), sharing its realization.
   void currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const;
 
   // --- Model queries on a scratch state (do not touch the integrated state) ---
-  /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q): the torque that produces q̈ (no friction).
+  /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) [+ M_r q̈]: the torque that produces q̈ (no friction).
   void inverseDynamics(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd,
                        const Eigen::Ref<const Vector7d>& qdd, Vector7d& torque_Nm) const;
-  /// q̈ = M⁻¹ (τ + τ_friction − C q̇ − g).
+  /// q̈ = (M [+ M_r])⁻¹ (τ + τ_friction − C q̇ − g).
   void forwardDynamics(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd,
                        const Eigen::Ref<const Vector7d>& torque_Nm, Vector7d& qdd) const;
   /// Racket frame in W (origin at the racket centre, z = normal), from Simbody.

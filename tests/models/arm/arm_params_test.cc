@@ -54,5 +54,24 @@ TEST(ArmParams, ValidationNamesTheFieldAndValue) {
   EXPECT_NE(errorOf(p.DebugString()).find("rest_q_rad[3]"), std::string::npos);
 }
 
+TEST(ArmParams, TransmissionFieldsAreChecked) {
+  proto::ArmParams p = wam7wParams();
+  p.mutable_motor_torque_max_nm()->RemoveLast();
+  EXPECT_NE(errorOf(p.DebugString()).find("motor_torque_max_nm (count) = 6, expected 7"),
+            std::string::npos) << errorOf(p.DebugString());
+  p = wam7wParams();
+  p.set_motor_torque_max_nm(4, 0.0);
+  EXPECT_NE(errorOf(p.DebugString()).find("motor_torque_max_nm[4] = 0, expected > 0"),
+            std::string::npos);
+  p = wam7wParams();
+  p.set_motor_rotor_inertia_kgm2(6, -1e-6);
+  EXPECT_NE(errorOf(p.DebugString()).find("motor_rotor_inertia_kgm2[6]"), std::string::npos);
+  // A singular j2mp (the shoulder differential's two rows made equal) cannot be inverted.
+  p = wam7wParams();
+  for (int c = 0; c < kDof; ++c) p.set_j2mp(2 * kDof + c, p.j2mp(1 * kDof + c));
+  EXPECT_NE(errorOf(p.DebugString()).find("j2mp (smallest singular value)"), std::string::npos)
+      << errorOf(p.DebugString());
+}
+
 }  // namespace
 }  // namespace ttsim::arm

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 
@@ -456,6 +457,105 @@ TEST(SimulatedArm, RunsInTheEngineOnTheControlGridAndObserversDoNotChangeIt) {
       kinematics::kinematicParamsFromProto(wam7wParams()));
   EXPECT_LT((kin.racketPose(a.q).translation() - kin.racketPose(Stroke::end()).translation()).norm(),
             1e-3);
+}
+
+// FNV-1a over the bytes of (q, q̇, τ) at every tick of the 3 m/s stroke: a bit-level trace.
+std::uint64_t strokeTrace(const SimArmConfig& config) {
+  SimulatedArm arm("arm", config);
+  arm.resetTrial(restQ());
+  arm.controlTick();
+  const auto stroke = Stroke::make();
+  if (!arm.commandTrajectory(stroke, Stroke::hit_s())) return 0;
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const Vector7d& v) {
+    const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+    for (std::size_t i = 0; i < sizeof(double) * kDof; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ULL;
+    }
+  };
+  for (int k = 0; k < 400; ++k) {
+    arm.advancePeriod();
+    arm.controlTick();
+    const ArmState s = arm.state();
+    mix(s.q_rad);
+    mix(s.qd_radps);
+    mix(s.torque_Nm);
+  }
+  return h;
+}
+
+// The cable-transmission option off leaves the arm bit-identical to the model before the
+// option existed: these traces were recorded at commit e0e3669 (before the transmission) on
+// this machine's toolchain (Debian bookworm GCC, x86-64), without and with joint friction.
+TEST(SimulatedArm, TransmissionOffIsBitIdenticalToTheModelBeforeIt) {
+  EXPECT_EQ(strokeTrace(SimArmConfig::defaults()), 0x959364f76247d136ULL);
+  SimArmConfig fc = SimArmConfig::defaults();
+  fc.plant.friction = true;
+  fc.compensate_friction = true;
+  EXPECT_EQ(strokeTrace(fc), 0xe1922eb46118e6c9ULL);
+  // And the parameters the option reads do not enter the model while it is off.
+  SimArmConfig odd = SimArmConfig::defaults();
+  for (int i = 0; i < kDof; ++i) {
+    odd.params.set_motor_torque_max_nm(i, 1e-3);
+    odd.params.set_motor_rotor_inertia_kgm2(i, 1.0);
+  }
+  EXPECT_EQ(strokeTrace(odd), 0x959364f76247d136ULL);
+}
+
+// The cable transmission on: the reflected rotor inertia is in the plant and in the model the
+// feed-forward uses (the same WamPlant), the torques are realised through the motors. Same
+// stated bounds as without (measured: max 0.83 mrad, RMS 0.15 mrad, 0.03 mm at the hit; no
+// motor saturates on this stroke).
+TEST(SimulatedArm, TransmissionOnTracksTheStrokeAtHittingSpeed) {
+  SimArmConfig c = SimArmConfig::defaults();
+  c.plant.cable_transmission = true;
+  SimulatedArm arm("arm", c);
+  arm.resetTrial(restQ());
+  arm.controlTick();
+  const auto stroke = Stroke::make();
+  ASSERT_TRUE(arm.commandTrajectory(stroke, Stroke::hit_s()));
+  const Tracking t = track(arm, *stroke, 400, Stroke::hit_s());
+  std::printf("transmission on: max %.3g rad rms %.3g rad hit %.3g m speed %.3g m/s saturated %lld\n",
+              t.max_joint_error_rad, t.rms_joint_error_rad, t.racket_error_at_hit_m,
+              t.racket_speed_at_hit_mps, static_cast<long long>(arm.loopStats().saturated_ticks));
+  EXPECT_GE(t.racket_speed_at_hit_mps, 3.0);
+  EXPECT_LT(t.max_joint_error_rad, kMaxJointError_rad);
+  EXPECT_LT(t.racket_error_at_hit_m, kRacketErrorAtHit_m);
+  EXPECT_TRUE(arm.stops().empty());
+  EXPECT_EQ(arm.loopStats().saturated_ticks, 0);
+}
+
+// In torque mode the applied torque is what the motors can deliver: 80 N·m on J2 with 10 N·m
+// on J3 is inside both joints' limits (100, 35 N·m) but needs 1.71 N·m from motor M3 (rated
+// 1.49): with the transmission both joints get less, and the arm reports the saturation.
+TEST(SimulatedArm, TransmissionRealisesTorquesThroughTheMotors) {
+  Vector7d tau = Vector7d::Zero();
+  tau[1] = 80.0;
+  tau[2] = 10.0;
+  for (int on = 0; on < 2; ++on) {
+    SimArmConfig c = SimArmConfig::defaults();
+    c.plant.cable_transmission = on == 1;
+    c.table_guard = false;
+    SimulatedArm arm("arm", c);
+    arm.resetTrial(restQ());
+    arm.controlTick();
+    arm.commandTorque(tau);
+    arm.advancePeriod();
+    arm.controlTick();
+    const ArmState s = arm.state();
+    if (on == 0) {
+      EXPECT_EQ(s.torque_Nm, tau);
+      EXPECT_EQ(s.faults & kFaultTorqueSaturated, 0u);
+    } else {
+      const CableTransmission tr(c.params);
+      const Vector7d m = tr.motorTorque(s.torque_Nm);
+      EXPECT_NEAR(m[2], -c.params.motor_torque_max_nm(2), 1e-14);
+      EXPECT_LT(s.torque_Nm[1], 75.0);
+      EXPECT_LT(s.torque_Nm[2], 10.0);
+      EXPECT_NE(s.faults & kFaultTorqueSaturated, 0u);
+    }
+  }
 }
 
 // Per-tick setpoints through the engine's "arm/command" topic (what an agent publishes).
