@@ -286,6 +286,16 @@ void Primitive::changeGoal(const Eigen::Ref<const Eigen::VectorXd>& goal,
   // y and ẏ stay continuous, so the error state absorbs the jump.
   goal_ = goal;
   goal_vel_ = goal_velocity;
+  if (params_.formulation != Formulation::kMuelling2013) {
+    // Eq. 6 (and Ijspeert's): η = g_f − y0 follows the new goal ("for each new movement g and
+    // ġ are computed based on the new desired goal"), so the forcing term jumps with it: the
+    // jump §2.3.2 and Fig. 5 criticise when g_f − y0 is small.
+    for (int d = 0; d < dofs(); ++d) {
+      scale_(d) = forcingScale(params_.formulation, params_.scale_forcing, goal_(d), start_y_(d),
+                               params_.amplitude(d));
+    }
+    forcing(phase_.phase(), f1_);
+  }
   if (params_.formulation == Formulation::kMuelling2013) {
     for (int d = 0; d < dofs(); ++d) {
       target_[d].plan(0.0, duration_s_, {start_y_(d), start_yd_(d), start_ydd_(d)},

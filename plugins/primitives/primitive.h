@@ -26,7 +26,8 @@
 //     are continuous. η and the dynamics' τ stay at their values from start(): a change of η or
 //     τ would multiply the forcing acceleration η f/τ² and make the commanded acceleration jump.
 //     A duration change re-times the phase so that z still reaches z_end = exp(−α_z) at the new
-//     T_f. Ijspeert/Kober have no such re-planning: their goal (linear target) jumps.
+//     T_f. Ijspeert/Kober have no such re-planning: their goal (linear target) jumps, and their
+//     η = (g_f − y0)/a is recomputed from the new g_f (Eq. 6), so their forcing term jumps too.
 //   * After T_f the quintic continues with constant velocity ġ_f and zero acceleration (the
 //     paper: "velocity and acceleration ... constant outside [0, T_f]"); the phase keeps
 //     decaying. Before start() there is no movement (step() throws).

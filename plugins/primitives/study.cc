@@ -240,11 +240,24 @@ void goalChangeStudy(const proto::PrimitiveStudy& s, const std::string& dir,
     auto* g = result.add_goal_change();
     g->set_formulation(toProto(forms[i]));
     const Eigen::Index last = r.y.cols() - 1;
-    double sum_p = 0.0, sum_v = 0.0, max_peak = 0.0;
+    double sum_p = 0.0, sum_v = 0.0, max_peak = 0.0, sum_rp = 0.0, sum_rv = 0.0;
     const Eigen::VectorXd rmse = reproductionRmse(p, demo.hit);
+    const Eigen::Index rlast = rr.y.cols() - 1;
+    // Mülling keeps η from start() through an online change (primitive.h); Ijspeert/Kober
+    // recompute it from the new goal (Eq. 6).
+    const bool eta_from_demo_goal = change_at > 0.0 && forms[i] == Formulation::kMuelling2013;
     for (int d = 0; d < n; ++d) {
       const double ep = std::abs(r.y(d, last) - goal(d));
       const double ev = std::abs(r.yd(d, last) - goal_vel(d));
+      const double rp = std::abs(rr.y(d, rlast) - p.goal_position(d));
+      const double rv = std::abs(rr.yd(d, rlast) - p.goal_velocity(d));
+      g->add_forcing_scale(forcingScale(forms[i], p.scale_forcing,
+                                        eta_from_demo_goal ? p.goal_position(d) : goal(d),
+                                        p.start_position(d), p.amplitude(d)));
+      g->add_reproduction_position_error_rad(rp);
+      g->add_reproduction_velocity_error_rad_s(rv);
+      sum_rp += rp;
+      sum_rv += rv;
       const double peak = r.ydd.row(d).cwiseAbs().maxCoeff();
       const double peak_change = (r.ydd.row(d) - rr.ydd.row(d)).cwiseAbs().maxCoeff();
       g->add_position_error_rad(ep);
@@ -259,6 +272,8 @@ void goalChangeStudy(const proto::PrimitiveStudy& s, const std::string& dir,
     }
     g->set_mean_position_error_rad(sum_p / n);
     g->set_mean_velocity_error_rad_s(sum_v / n);
+    g->set_mean_reproduction_position_error_rad(sum_rp / n);
+    g->set_mean_reproduction_velocity_error_rad_s(sum_rv / n);
     g->set_max_peak_acceleration_rad_s2(max_peak);
     g->set_plot_dof_peak_acceleration_rad_s2(g->peak_acceleration_rad_s2(pd));
   }
@@ -269,18 +284,22 @@ void goalChangeStudy(const proto::PrimitiveStudy& s, const std::string& dir,
     Csv csv(dir + "/" + prefix + "_errors.csv");
     csv.cell("formulation").cell("dof").cell("position_error_rad").cell("velocity_error_rad_s")
         .cell("peak_acceleration_rad_s2").cell("peak_acceleration_change_rad_s2")
-        .cell("reproduction_peak_acceleration_rad_s2").cell("reproduction_rmse_rad").end();
+        .cell("reproduction_peak_acceleration_rad_s2").cell("reproduction_rmse_rad")
+        .cell("forcing_scale").cell("reproduction_position_error_rad")
+        .cell("reproduction_velocity_error_rad_s").end();
     for (size_t i = 0; i < forms.size(); ++i) {
       const auto& g = result.goal_change(static_cast<int>(i));
       for (int d = 0; d < n; ++d) {
         csv.cell(formulationName(forms[i])).cell(std::to_string(d)).cell(g.position_error_rad(d))
             .cell(g.velocity_error_rad_s(d)).cell(g.peak_acceleration_rad_s2(d))
             .cell(g.peak_acceleration_change_rad_s2(d)).cell(g.reproduction_peak_acceleration_rad_s2(d))
-            .cell(g.reproduction_rmse_rad(d)).end();
+            .cell(g.reproduction_rmse_rad(d)).cell(g.forcing_scale(d))
+            .cell(g.reproduction_position_error_rad(d)).cell(g.reproduction_velocity_error_rad_s(d)).end();
       }
       csv.cell(formulationName(forms[i])).cell("mean").cell(g.mean_position_error_rad())
           .cell(g.mean_velocity_error_rad_s()).cell(g.max_peak_acceleration_rad_s2()).cell("").cell("")
-          .cell("").end();
+          .cell("").cell("").cell(g.mean_reproduction_position_error_rad())
+          .cell(g.mean_reproduction_velocity_error_rad_s()).end();
     }
     result.add_file(prefix + "_errors.csv");
   }

@@ -1,4 +1,5 @@
 // The paper's primitive studies (P1 Fig. 4, P2 Fig. 5, P3 Table 2) run from configurations.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -36,7 +37,11 @@ const proto::DmpGoalChangeResult& byFormulation(const proto::PrimitiveStudyResul
 }
 
 // P1 / Fig. 4, goal known at the start: Ijspeert cannot reach the new final velocity; the
-// modified primitive is an order of magnitude more accurate than Ijspeert.
+// modified primitive is an order of magnitude more accurate than Ijspeert. Against Kober 2010
+// the at-start errors genuinely tie (README "Fig. 4"): both end at η × the imitation's own
+// residual at T_f — exactly for the modified primitive (its error state starts at 0 and obeys a
+// linear ODE driven by η f), up to the decayed start transient for Kober — and both
+// imitations leave the same residual.
 TEST(PrimitiveStudy, Fig4GoalShiftAtStart) {
   const std::string dir = ::testing::TempDir() + "/prim_fig4";
   const auto r = runPrimitiveStudy(parse("name: 'fig4' kind: PRIMITIVE_STUDY_FIG4_GOAL_CHANGE write_library: false"), dir);
@@ -50,6 +55,23 @@ TEST(PrimitiveStudy, Fig4GoalShiftAtStart) {
   // 2τ/α_y; both hitting formulations then end within the imitation residual (same order).
   EXPECT_LT(mu.mean_velocity_error_rad_s(), 0.05);
   EXPECT_LT(kb.mean_velocity_error_rad_s(), 0.05);
+  ASSERT_EQ(mu.forcing_scale_size(), 7);
+  for (int d = 0; d < 7; ++d) {
+    // e(T_f) = η e_demo(T_f), the modified primitive's η = exp(0.15) on every DoF.
+    EXPECT_NEAR(mu.forcing_scale(d), std::exp(0.15), 1e-12);
+    EXPECT_NEAR(mu.position_error_rad(d), mu.forcing_scale(d) * mu.reproduction_position_error_rad(d),
+                1e-9 * mu.position_error_rad(d) + 1e-14);
+    EXPECT_NEAR(mu.velocity_error_rad_s(d), mu.forcing_scale(d) * mu.reproduction_velocity_error_rad_s(d),
+                1e-9 * mu.velocity_error_rad_s(d) + 1e-12);
+    // Kober: the same law, up to its start transient (decayed by T_f to ~1e-4 of the change).
+    EXPECT_NEAR(kb.position_error_rad(d),
+                std::abs(kb.forcing_scale(d)) * kb.reproduction_position_error_rad(d), 2e-5);
+  }
+  // The two imitations' residuals agree, so the at-start final errors tie (within 20 %).
+  EXPECT_NEAR(kb.mean_reproduction_position_error_rad(), mu.mean_reproduction_position_error_rad(),
+              0.2 * mu.mean_reproduction_position_error_rad());
+  EXPECT_NEAR(kb.mean_position_error_rad(), mu.mean_position_error_rad(), 0.2 * mu.mean_position_error_rad());
+  EXPECT_NEAR(kb.mean_velocity_error_rad_s(), mu.mean_velocity_error_rad_s(), 0.2 * mu.mean_velocity_error_rad_s());
   for (const char* f : {"fig4_errors.csv", "fig4_trajectories.csv", "fig4_position.svg", "fig4_velocity.svg",
                         "result.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
@@ -58,7 +80,10 @@ TEST(PrimitiveStudy, Fig4GoalShiftAtStart) {
 }
 
 // P1 / Fig. 4 with the change commanded during the movement (the table-tennis case: the hitting
-// point is refined as the ball approaches): the modified primitive beats both by a wide margin.
+// point is refined as the ball approaches; §2.3.2's "fast movement changes"): the modified
+// primitive beats both by a wide margin. Its re-planned target absorbs the change and its error
+// state is untouched (η kept from the start), so it ends with exactly the imitation's residual;
+// Kober's linear target jumps with half the movement left.
 TEST(PrimitiveStudy, Fig4GoalShiftDuringTheMovement) {
   const auto r = runPrimitiveStudy(
       parse("kind: PRIMITIVE_STUDY_FIG4_GOAL_CHANGE change_time_fraction: 0.5 write_library: false"),
@@ -69,6 +94,10 @@ TEST(PrimitiveStudy, Fig4GoalShiftDuringTheMovement) {
   for (const auto* other : {&ij, &kb}) {
     EXPECT_LT(mu.mean_position_error_rad() * 5.0, other->mean_position_error_rad());
     EXPECT_LT(mu.mean_velocity_error_rad_s() * 5.0, other->mean_velocity_error_rad_s());
+  }
+  for (int d = 0; d < 7; ++d) {
+    EXPECT_NEAR(mu.position_error_rad(d), mu.reproduction_position_error_rad(d), 1e-12);
+    EXPECT_NEAR(mu.velocity_error_rad_s(d), mu.reproduction_velocity_error_rad_s(d), 1e-10);
   }
 }
 
