@@ -351,8 +351,11 @@ TEST(SimulatedArm, RacketOverTheStepInterpolatesTheEndStates) {
 // plant in the same run and must account for every allocation of a tick. The table guard is
 // off here: FCL's GJK (libccd) allocates whenever it runs (within 0.15 m of the table).
 TEST(SimulatedArm, TrackingTicksAllocateNothingBeyondSimbodysInternals) {
+ for (const bool cable : {false, true}) {
+  SCOPED_TRACE(cable ? "cable transmission" : "no transmission");
   SimArmConfig c = SimArmConfig::defaults();
   c.table_guard = false;
+  c.plant.cable_transmission = cable;
   SimulatedArm arm("arm", c);
   arm.resetTrial(restQ());
   arm.controlTick();
@@ -362,10 +365,11 @@ TEST(SimulatedArm, TrackingTicksAllocateNothingBeyondSimbodysInternals) {
     arm.controlTick();
   }
   // Eigen: no allocation at all in the controller's arithmetic.
-  const ComputedTorqueController ctrl(c.params);
-  Vector7d tau;
+  const ComputedTorqueController ctrl(c.params, FeedForwardAt::kMeasuredState, 0.0, cable);
+  Vector7d tau, big = Vector7d::Constant(50.0);
   Eigen::internal::set_is_malloc_allowed(false);
   ctrl.feedback(Vector7d::Ones(), restQ(), Vector7d::Zero(), Stroke::end(), Vector7d::Ones(), tau);
+  EXPECT_TRUE(ctrl.saturate(big));  // clips on the joint side, and with the cable on the motor side
   const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(c.params));
   const Eigen::Isometry3d X = kin.racketPose(restQ());
   Eigen::internal::set_is_malloc_allowed(true);
@@ -395,6 +399,7 @@ TEST(SimulatedArm, TrackingTicksAllocateNothingBeyondSimbodysInternals) {
   }
   EXPECT_EQ(g_allocations.load() - before, 40 * (per_step + per_id))
       << "Simbody: " << per_step << " per step, " << per_id << " per inverse dynamics";
+ }
 }
 
 // ---------------------------------------------------------------- in the engine
