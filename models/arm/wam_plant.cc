@@ -93,9 +93,9 @@ struct WamPlant::Impl {
       }
     }
     // Explicit friction is unstable at the 2 ms step: the wrist's effective inertia is so
-    // small (no reflected rotor inertia in the model) that h·b/M > 2 for its viscous
-    // friction (measured: the wrist diverges within 0.3 s of a stroke). Friction therefore
-    // needs an error-controlled integrator.
+    // small (the links' alone, without the cable transmission's rotors) that h·b/M > 2 for its
+    // viscous friction (measured: the wrist diverges within 0.3 s of a stroke). Friction
+    // therefore needs an error-controlled integrator.
     // kSemiExplicitEulerDirect treats the viscous part implicitly (see directPeriod).
     if (o.friction && o.integrator == IntegratorKind::kSemiExplicitEuler) {
       throw std::invalid_argument(
