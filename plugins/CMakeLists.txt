@@ -4,3 +4,7 @@ foreach(sub builtin primitives kinematics estimation)
     add_subdirectory(${sub})
   endif()
 endforeach()
+# Learning agents (issue 7): CrKR, the MoMP gating network and policy.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
+  add_subdirectory(learning)
+endif()

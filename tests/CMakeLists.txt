@@ -3,3 +3,7 @@ foreach(sub engine apps models/world models/ball models/arm plugins/primitives p
     add_subdirectory(${sub})
   endif()
 endforeach()
+# Learning agents (issue 7).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/learning/CMakeLists.txt)
+  add_subdirectory(plugins/learning)
+endif()

@@ -1,0 +1,153 @@
+#include "plugins/learning/gating.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace ttsim::learning {
+
+namespace {
+
+void require(bool ok, const std::string& field, double value, const char* expected) {
+  if (!ok) throw std::invalid_argument("gating." + field + " = " + std::to_string(value) + ": expected " + expected);
+}
+
+}  // namespace
+
+void GatingConfig::validate(int dim) const {
+  if (length_scale.size() != dim) {
+    throw std::invalid_argument("gating.length_scale: expected " + std::to_string(dim) +
+                                " entries (one per augmented-state dimension), got " +
+                                std::to_string(length_scale.size()));
+  }
+  for (Eigen::Index m = 0; m < length_scale.size(); ++m) {
+    require(length_scale(m) > 0.0 && std::isfinite(length_scale(m)),
+            "length_scale[" + std::to_string(m) + "]", length_scale(m), "a finite value > 0");
+  }
+  require(prior_precision > 0.0 && std::isfinite(prior_precision), "prior_precision", prior_precision, "> 0");
+  require(noise_precision > 0.0 && std::isfinite(noise_precision), "noise_precision", noise_precision, "> 0");
+  require(reward_scale > 0.0 && std::isfinite(reward_scale), "reward_scale", reward_scale, "> 0");
+  require(std::isfinite(locality_gain), "locality_gain", locality_gain, "a finite value");
+  require(prune_ratio > 0.0 && prune_ratio < 1.0, "prune_ratio", prune_ratio, "a value in (0, 1)");
+  require(prune_decay >= 0.0 && prune_decay < 1.0, "prune_decay", prune_decay, "a value in [0, 1)");
+}
+
+GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres)
+    : config_(std::move(config)), centres_(std::move(centres)) {
+  if (centres_.rows() < 1) throw std::invalid_argument("gating: expected >= 1 primitive, got 0");
+  if (!centres_.allFinite()) throw std::invalid_argument("gating: expected finite augmented states");
+  config_.validate(dim());
+  inv_length2_ = config_.length_scale.array().square().inverse();
+  Eigen::VectorXd prior(kFeatures);
+  prior << 0.0, config_.locality_gain;
+  theta_.assign(static_cast<std::size_t>(size()),
+                BayesianRegression(prior, config_.prior_precision, config_.noise_precision));
+  pruned_.assign(static_cast<std::size_t>(size()), false);
+  peak_ = Eigen::VectorXd::Ones(size());
+}
+
+GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres,
+                             std::vector<BayesianRegression> theta, std::vector<bool> pruned,
+                             Eigen::VectorXd peak, std::uint64_t observations)
+    : GatingNetwork(std::move(config), std::move(centres)) {
+  const auto L = static_cast<std::size_t>(size());
+  if (theta.size() != L || pruned.size() != L || static_cast<std::size_t>(peak.size()) != L) {
+    throw std::invalid_argument("gating state: expected " + std::to_string(L) +
+                                " regressions, pruned flags and peaks");
+  }
+  for (const BayesianRegression& t : theta) {
+    if (t.features() != kFeatures) throw std::invalid_argument("gating state: expected 2 features per primitive");
+  }
+  theta_ = std::move(theta);
+  pruned_ = std::move(pruned);
+  peak_ = std::move(peak);
+  observations_ = observations;
+}
+
+int GatingNetwork::activeCount() const {
+  return static_cast<int>(std::count(pruned_.begin(), pruned_.end(), false));
+}
+
+void GatingNetwork::checkX(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  if (x.size() != dim()) {
+    throw std::invalid_argument("gating x: expected " + std::to_string(dim()) + ", got " + std::to_string(x.size()));
+  }
+}
+
+void GatingNetwork::features(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             Eigen::Ref<Eigen::VectorXd> phi) const {
+  checkX(x);
+  const double d2 = ((x.transpose() - centres_.row(i)).array().square() * inv_length2_.transpose().array()).sum();
+  phi(0) = 1.0;
+  phi(1) = std::exp(-0.5 * d2);
+}
+
+double GatingNetwork::score(int i, const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  Eigen::Matrix<double, kFeatures, 1> phi;
+  features(i, x, phi);
+  return theta_[static_cast<std::size_t>(i)].predict(phi);
+}
+
+void GatingNetwork::weights(const Eigen::Ref<const Eigen::VectorXd>& x,
+                            Eigen::Ref<Eigen::VectorXd> gamma) const {
+  checkX(x);
+  if (gamma.size() != size()) {
+    throw std::invalid_argument("gating weights: expected " + std::to_string(size()) + ", got " + std::to_string(gamma.size()));
+  }
+  double top = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size(); ++i) {
+    gamma(i) = pruned(i) ? -std::numeric_limits<double>::infinity() : score(i, x);
+    top = std::max(top, gamma(i));
+  }
+  // Eq. 2 with ξ = 1/Σ exp(s_j): exp(s_i − top)/Σ exp(s_j − top).
+  double sum = 0.0;
+  for (int i = 0; i < size(); ++i) {
+    gamma(i) = pruned(i) ? 0.0 : std::exp(gamma(i) - top);
+    sum += gamma(i);
+  }
+  gamma /= sum;
+}
+
+void GatingNetwork::update(const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& coefficients, double reward) {
+  checkX(x);
+  if (coefficients.size() != size()) {
+    throw std::invalid_argument("gating coefficients: expected " + std::to_string(size()) + ", got " +
+                                std::to_string(coefficients.size()));
+  }
+  Eigen::Matrix<double, kFeatures, 1> phi;
+  const double target = config_.reward_scale * reward;
+  for (int i = 0; i < size(); ++i) {
+    if (pruned(i)) continue;
+    features(i, x, phi);
+    theta_[static_cast<std::size_t>(i)].update(phi, coefficients(i), target);
+  }
+}
+
+void GatingNetwork::observe(const Eigen::Ref<const Eigen::VectorXd>& gamma) {
+  if (gamma.size() != size()) {
+    throw std::invalid_argument("gating observe: expected " + std::to_string(size()) + ", got " + std::to_string(gamma.size()));
+  }
+  const double top = gamma.maxCoeff();
+  if (!(top > 0.0)) return;
+  for (int i = 0; i < size(); ++i) {
+    peak_(i) = std::max(gamma(i) / top, config_.prune_decay * peak_(i));
+  }
+  ++observations_;
+}
+
+int GatingNetwork::prune() {
+  if (observations_ < config_.prune_min_observations) return 0;
+  int removed = 0;
+  for (int i = 0; i < size(); ++i) {
+    if (pruned(i) || peak_(i) >= config_.prune_ratio || activeCount() <= 1) continue;
+    pruned_[static_cast<std::size_t>(i)] = true;
+    ++removed;
+  }
+  return removed;
+}
+
+}  // namespace ttsim::learning
