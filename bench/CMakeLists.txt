@@ -3,3 +3,8 @@ foreach(sub engine ball arm primitives)
     add_subdirectory(${sub})
   endif()
 endforeach()
+
+# Learning agents (issue 7).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
+  add_subdirectory(learning)
+endif()
