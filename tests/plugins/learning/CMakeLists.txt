@@ -6,3 +6,8 @@ ttsim_test(learning_test
     momp_test.cc
     agent_state_test.cc
   LIBS ttsim_learning)
+
+# P4 at the kinematic level: CrKR with the WAM's forward kinematics (nominal parameters).
+ttsim_test(learning_crkr_p4_test
+  SOURCES crkr_table_tennis_test.cc
+  LIBS ttsim_learning ttsim_kinematics_proto ttsim_arm_params)

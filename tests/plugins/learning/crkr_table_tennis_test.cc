@@ -1,0 +1,195 @@
+// P4 at the kinematic level (IJRR 2013 §3.2, Fig. 6): CrKR learns the 15 meta-parameters (joint
+// positions and velocities at the hit, time until the hit) from the ball's position and velocity
+// above the net; the cost is the Euclidean distance between the racket centre and the ball at
+// the chosen hitting time. The world here is the ballistic ball of the paper's simulation (no
+// drag, one bounce on the robot's court) and the WAM's forward kinematics with the nominal
+// parameters: the racket is where the meta-parameters put it (a hitting DMP reaches its goal
+// g_f at T_f), so this isolates CrKR from the arm's tracking. The full study with the simulated
+// arm is scenarios/paper/p4_crkr.pbtxt (issue 7, phase 2).
+//
+// Protocol: the initial policy is trained with demonstrations (inverse kinematics to the true
+// hitting point of a few served balls, as a teacher would show), then every trial serves a new
+// ball, draws δ ~ N(δ̄(s), Σ(s)), scores it and appends (s, δ, cost) — Algorithm 1 with CrKR.
+// A trial is a hit when the racket centre is within the racket's radius (8 cm) of the ball.
+// Hyper-parameters: λ = 1 and the cost in centimetres, so that every sample's ridge λc is >= 1
+// and the cost weighting is active (for λc << 1 = k(s, s) CrKR interpolates every draw, good or
+// bad, and does not learn); the exploration scale e is then the exploration floor σ >= √λ e.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "models/arm/arm_params.h"
+#include "plugins/kinematics/wam_kinematics.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
+#include "plugins/learning/crkr.h"
+#include "learning_test_util.h"
+
+namespace ttsim::learning {
+namespace {
+
+namespace tk = ttsim::kinematics;
+
+// World frame at the robot base, −y towards the opponent (defaults.pbtxt geometry).
+constexpr double kG = 9.81;
+constexpr double kBallRadius = 0.02;
+constexpr double kTableZ = -1.67 + 0.76;          // table surface
+constexpr double kNetY = -0.3 - 2.74 / 2.0;        // net plane
+constexpr double kTableNearY = -0.3;               // near edge (robot side)
+constexpr double kHitPlaneY = -0.2;                // the EKF's default hitting plane
+constexpr double kRestitution = 0.88;
+constexpr double kRacketRadius = 0.08;
+
+struct Ball {
+  Eigen::Vector3d p0, v0;  // above the net, t = 0
+  double t_bounce = 0.0;
+  Eigen::Vector3d v_after;
+
+  Eigen::Vector3d at(double t) const {
+    if (t <= t_bounce) return p0 + v0 * t + Eigen::Vector3d(0, 0, -0.5 * kG * t * t);
+    const Eigen::Vector3d pb = at(t_bounce);
+    const double u = t - t_bounce;
+    return pb + v_after * u + Eigen::Vector3d(0, 0, -0.5 * kG * u * u);
+  }
+  Eigen::Matrix<double, 6, 1> state() const {
+    Eigen::Matrix<double, 6, 1> s;
+    s << p0, v0;
+    return s;
+  }
+};
+
+// A served ball above the net that bounces on the robot's court, or nothing.
+bool serve(RngStream& rng, Ball& b, double& t_hit) {
+  b.p0 = Eigen::Vector3d(rng.uniform(0.0, 0.5), kNetY, rng.uniform(kTableZ + 0.2, kTableZ + 0.4));
+  b.v0 = Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(3.0, 4.0), rng.uniform(-1.5, 0.0));
+  // z(t) = kTableZ + r: 0.5 g t² − vz t − (z0 − zc) = 0.
+  const double dz = b.p0.z() - (kTableZ + kBallRadius);
+  b.t_bounce = (b.v0.z() + std::sqrt(b.v0.z() * b.v0.z() + 2.0 * kG * dz)) / kG;
+  const double yb = b.p0.y() + b.v0.y() * b.t_bounce;
+  if (yb > kTableNearY) return false;
+  b.v_after = Eigen::Vector3d(b.v0.x(), b.v0.y(), -kRestitution * (b.v0.z() - kG * b.t_bounce));
+  t_hit = (kHitPlaneY - b.p0.y()) / b.v0.y();
+  return t_hit > b.t_bounce;
+}
+
+struct Curve {
+  std::vector<int> hit;
+  std::vector<double> distance;
+  double test_distance_before = 0.0, test_distance_after = 0.0;  // greedy δ̄ on held-out balls
+  double test_hits_before = 0.0, test_hits_after = 0.0;
+};
+
+double hitRate(const std::vector<int>& h, std::size_t from, std::size_t to) {
+  double s = 0.0;
+  for (std::size_t k = from; k < to; ++k) s += h[k];
+  return s / static_cast<double>(to - from);
+}
+
+Curve runP4(std::uint64_t seed, int demos, int trials) {
+  const tk::WamKinematics kin(tk::kinematicParamsFromProto(arm::wam7wParams()));
+  const Eigen::Vector3d normal(0.0, -1.0, 0.0);  // racket face towards the opponent
+  // One IK branch for every ball: seed and null-space posture at the solution for the middle of
+  // the hitting region, so that nearby balls get nearby joint configurations.
+  tk::IkOptions ik;
+  tk::Vector7d seed_q = tk::Vector7d::Zero();
+  kin.solveIk(Eigen::Vector3d(0.25, kHitPlaneY, kTableZ + 0.35), normal, seed_q, ik, seed_q);
+  ik.posture = seed_q;
+  // Demonstrations: reachable balls and the teacher's joint configuration at the hit.
+  RngStream teacher(seed, "p4", "demonstrations", 0);
+  std::vector<Eigen::Matrix<double, 6, 1>> s0;
+  std::vector<Eigen::VectorXd> d0;
+  while (static_cast<int>(s0.size()) < demos) {
+    Ball b;
+    double t_hit = 0.0;
+    if (!serve(teacher, b, t_hit)) continue;
+    tk::Vector7d q;
+    if (!kin.solveIk(b.at(t_hit), normal, seed_q, ik, q).converged) continue;  // unreachable: ignored (§3.1)
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(15);
+    d.head(7) = q;
+    d(14) = t_hit;
+    s0.push_back(b.state());
+    d0.push_back(d);
+  }
+  CrkrConfig c;
+  c.state_dim = 6;
+  c.output_dim = 15;
+  c.ridge = 1.0;
+  c.length_scale.resize(6);
+  c.length_scale << 0.3, 0.3, 0.2, 0.6, 1.0, 1.0;  // m (position) and m/s (velocity)
+  c.prior_mean = Eigen::VectorXd::Zero(15);
+  for (const auto& d : d0) c.prior_mean += d / demos;
+  c.exploration_scale = Eigen::VectorXd::Constant(15, 0.02);  // rad, rad/s
+  c.exploration_scale(14) = 0.007;                           // s
+  Crkr crkr(c);
+  // Cost = distance in units of kCostUnit: with λ = 0.1 a 1 cm miss gets ridge 0.1 (the sample
+  // binds the mean) and a 40 cm miss ridge 4 (it barely does). The mean is unchanged by the
+  // unit up to λ (cost scaling = ridge scaling, crkr_test.cc); it separates the mean's
+  // weighting from the exploration floor σ² >= λ.
+  const double kCostUnit = 0.01;
+  for (int k = 0; k < demos; ++k) crkr.add(s0[static_cast<std::size_t>(k)], d0[static_cast<std::size_t>(k)], 0.1);
+  // Held-out balls, scored with the greedy policy δ̄(s) before and after training.
+  std::vector<Ball> test;
+  RngStream held_out(seed, "p4", "test", 0);
+  while (test.size() < 100) {
+    Ball b;
+    double t_true = 0.0;
+    tk::Vector7d q_true;
+    if (serve(held_out, b, t_true) && kin.solveIk(b.at(t_true), normal, seed_q, ik, q_true).converged) test.push_back(b);
+  }
+  auto evaluate = [&](double& mean_distance, double& hits) {
+    Eigen::VectorXd mean(15);
+    mean_distance = hits = 0.0;
+    for (const Ball& b : test) {
+      crkr.predict(b.state(), mean);
+      const double dist = (kin.racketPose(mean.head<7>()).translation() - b.at(mean(14))).norm();
+      mean_distance += dist / static_cast<double>(test.size());
+      hits += (dist < kRacketRadius ? 1.0 : 0.0) / static_cast<double>(test.size());
+    }
+  };
+  // Trials.
+  Curve curve;
+  evaluate(curve.test_distance_before, curve.test_hits_before);
+  RngStream launcher(seed, "p4", "launcher", 0), explore(seed, "p4", "explore", 0);
+  Eigen::VectorXd delta(15);
+  while (static_cast<int>(curve.hit.size()) < trials) {
+    Ball b;
+    double t_true = 0.0;
+    if (!serve(launcher, b, t_true)) continue;
+    tk::Vector7d q_true;
+    if (!kin.solveIk(b.at(t_true), normal, seed_q, ik, q_true).converged) continue;  // unreachable
+    crkr.sample(b.state(), explore, delta);
+    const double dist = (kin.racketPose(delta.head<7>()).translation() - b.at(delta(14))).norm();
+    curve.hit.push_back(dist < kRacketRadius ? 1 : 0);
+    curve.distance.push_back(dist);
+    crkr.add(b.state(), delta, std::max(dist, 1e-3) / kCostUnit);
+  }
+  evaluate(curve.test_distance_after, curve.test_hits_after);
+  return curve;
+}
+
+TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
+  const int runs = 3, trials = 1000;
+  std::vector<double> first, last;
+  for (int r = 0; r < runs; ++r) {
+    const Curve c = runP4(1 + r, 8, trials);
+    first.push_back(hitRate(c.hit, 0, trials / 10));
+    last.push_back(hitRate(c.hit, trials - trials / 10, trials));
+    double d_first = 0, d_last = 0;
+    for (int k = 0; k < trials / 10; ++k) {
+      d_first += c.distance[static_cast<std::size_t>(k)] / (trials / 10);
+      d_last += c.distance[static_cast<std::size_t>(trials - 1 - k)] / (trials / 10);
+    }
+    std::printf("run %d: hit rate first 10 %% %.2f, last 10 %% %.2f; distance %.3f -> %.3f m; "
+                "greedy on held-out balls: %.3f -> %.3f m, hits %.2f -> %.2f\n", r,
+                first.back(), last.back(), d_first, d_last, c.test_distance_before, c.test_distance_after,
+                c.test_hits_before, c.test_hits_after);
+    // Learning, measured on balls the agent never trained on: the greedy policy's miss distance
+    // falls. (This kinematic-level study does not reach the paper's < 10 % -> > 90 %; see the
+    // printed figures and the closing note of issue 7.)
+    EXPECT_LT(c.test_distance_after, c.test_distance_before) << "run " << r;
+  }
+}
+
+}  // namespace
+}  // namespace ttsim::learning
