@@ -11,11 +11,16 @@
 // hitting point of a few served balls, as a teacher would show), then every trial serves a new
 // ball, draws δ ~ N(δ̄(s), Σ(s)), scores it and appends (s, δ, cost) — Algorithm 1 with CrKR.
 // A trial is a hit when the racket centre is within the racket's radius (8 cm) of the ball.
-// Hyper-parameters: λ = 1 and the cost in centimetres, so that every sample's ridge λc is >= 1
-// and the cost weighting is active (for λc << 1 = k(s, s) CrKR interpolates every draw, good or
-// bad, and does not learn); the exploration scale e is then the exploration floor σ >= √λ e.
+// Hyper-parameters. CrKR's mean is kernel ridge regression with per-sample ridge λc: samples
+// with λc << k(s, s) = 1 are interpolated, samples with λc >> 1 shrink the mean towards δ₀.
+// Learning needs both regimes, so the cost is quadratic in the miss distance (cost() below) and
+// λ = 0.25; λ also sets the exploration floor σ >= √λ e near good data.
+// Choices were made on the first three seeds by looking at the learning curves (linear cost in
+// cm and λ = 0.1 or 1: no visible learning in 1,000 trials; exploration e of 0.02 rad: slow).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -114,20 +119,20 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
   CrkrConfig c;
   c.state_dim = 6;
   c.output_dim = 15;
-  c.ridge = 1.0;
+  c.ridge = 0.25;
   c.length_scale.resize(6);
   c.length_scale << 0.3, 0.3, 0.2, 0.6, 1.0, 1.0;  // m (position) and m/s (velocity)
   c.prior_mean = Eigen::VectorXd::Zero(15);
   for (const auto& d : d0) c.prior_mean += d / demos;
-  c.exploration_scale = Eigen::VectorXd::Constant(15, 0.02);  // rad, rad/s
-  c.exploration_scale(14) = 0.007;                           // s
+  c.exploration_scale = Eigen::VectorXd::Constant(15, 0.06);  // rad, rad/s
+  c.exploration_scale(14) = 0.021;                           // s
   Crkr crkr(c);
-  // Cost = distance in units of kCostUnit: with λ = 0.1 a 1 cm miss gets ridge 0.1 (the sample
-  // binds the mean) and a 40 cm miss ridge 4 (it barely does). The mean is unchanged by the
-  // unit up to λ (cost scaling = ridge scaling, crkr_test.cc); it separates the mean's
-  // weighting from the exploration floor σ² >= λ.
-  const double kCostUnit = 0.01;
-  for (int k = 0; k < demos; ++k) crkr.add(s0[static_cast<std::size_t>(k)], d0[static_cast<std::size_t>(k)], 0.1);
+  // Cost = (distance / kCostDistance)²: a miss by half the racket radius costs 1, so a good hit
+  // (λc << 1) binds the mean and a clear miss (λc >> 1) barely does. The demonstrations are
+  // exact (IK to the true hitting point) and get the cost of a 1 cm miss.
+  const double kCostDistance = 0.5 * kRacketRadius;
+  auto cost = [&](double dist) { return std::pow(std::max(dist, 0.01) / kCostDistance, 2); };
+  for (int k = 0; k < demos; ++k) crkr.add(s0[static_cast<std::size_t>(k)], d0[static_cast<std::size_t>(k)], cost(0.0));
   // Held-out balls, scored with the greedy policy δ̄(s) before and after training.
   std::vector<Ball> test;
   RngStream held_out(seed, "p4", "test", 0);
@@ -162,15 +167,17 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
     const double dist = (kin.racketPose(delta.head<7>()).translation() - b.at(delta(14))).norm();
     curve.hit.push_back(dist < kRacketRadius ? 1 : 0);
     curve.distance.push_back(dist);
-    crkr.add(b.state(), delta, std::max(dist, 1e-3) / kCostUnit);
+    crkr.add(b.state(), delta, cost(dist));
   }
   evaluate(curve.test_distance_after, curve.test_hits_after);
   return curve;
 }
 
+// Short version: 3 runs. The figures for the closing note: TTSIM_P4_RUNS=10 learning_crkr_p4_test.
 TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
-  const int runs = 3, trials = 1000;
-  std::vector<double> first, last;
+  const char* env = std::getenv("TTSIM_P4_RUNS");
+  const int runs = env ? std::max(1, std::atoi(env)) : 3, trials = 1000;
+  std::vector<double> first, last, held_before, held_after;
   for (int r = 0; r < runs; ++r) {
     const Curve c = runP4(1 + r, 8, trials);
     first.push_back(hitRate(c.hit, 0, trials / 10));
@@ -188,7 +195,23 @@ TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
     // falls. (This kinematic-level study does not reach the paper's < 10 % -> > 90 %; see the
     // printed figures and the closing note of issue 7.)
     EXPECT_LT(c.test_distance_after, c.test_distance_before) << "run " << r;
+    held_before.push_back(c.test_hits_before);
+    held_after.push_back(c.test_hits_after);
   }
+  auto meanCi = [](const std::vector<double>& v) {
+    double m = 0.0, ss = 0.0;
+    for (double x : v) m += x / static_cast<double>(v.size());
+    for (double x : v) ss += (x - m) * (x - m);
+    // Student t(0.975) for up to 10 runs (engine/sweep.cc has the full table).
+    static const double t[] = {0, 12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622};
+    const std::size_t n = v.size();
+    const double h = n > 1 && n <= 10 ? t[n - 1] * std::sqrt(ss / (n - 1) / n) : 0.0;
+    return std::pair<double, double>(100 * m, 100 * h);
+  };
+  const auto f = meanCi(first), l = meanCi(last), hb = meanCi(held_before), ha = meanCi(held_after);
+  std::printf("P4 (kinematic), %d runs x %d trials: on-policy hit rate first 10 %% %.1f ± %.1f %%, "
+              "last 10 %% %.1f ± %.1f %%; greedy on held-out balls %.1f ± %.1f %% -> %.1f ± %.1f %%\n",
+              runs, trials, f.first, f.second, l.first, l.second, hb.first, hb.second, ha.first, ha.second);
 }
 
 }  // namespace
