@@ -1,6 +1,6 @@
 # The ttsim command-line app.
 add_library(ttsim_app STATIC builder.cc primitive_run.cc)
-target_link_libraries(ttsim_app PUBLIC ttsim_engine ttsim_world ttsim_plugins_builtin ttsim_primitives)
+target_link_libraries(ttsim_app PUBLIC ttsim_engine ttsim_world ttsim_plugins_builtin ttsim_primitives ttsim_learning)
 ttsim_warnings(ttsim_app)
 
 add_executable(ttsim ttsim_main.cc)

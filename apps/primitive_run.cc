@@ -8,6 +8,7 @@
 
 #include "engine/files.h"
 #include "engine/sha256.h"
+#include "plugins/learning/momp_study.h"
 #include "plugins/primitives/study.h"
 
 namespace ttsim::app {
@@ -20,7 +21,9 @@ StudyResult runPrimitiveScenario(const LoadedScenario& sc, std::uint64_t seed,
   const auto t0 = std::chrono::steady_clock::now();
   proto::PrimitiveStudyResult result;
   try {
-    result = primitives::runPrimitiveStudy(study, out_dir);
+    // P6 (Fig. 8) needs the MoMP of plugins/learning, which builds on the primitives.
+    result = study.kind() == proto::PRIMITIVE_STUDY_FIG8_MOMP ? learning::runMompVelocityStudy(study, out_dir)
+                                                             : primitives::runPrimitiveStudy(study, out_dir);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError({{sc.path, 0, 0, std::string("primitive_study: ") + e.what()}});
   }

@@ -23,6 +23,7 @@ Figure sources (the "source" object of a figure):
   {"metric": NAME, "phase": NAME,          a per-trial metric the agent reported
    "window": ..., "fraction": F,           (EngineContext::reportMetric), read from log.ttlog
    "reduce": "mean"|"max"|"last"}          with build/bin/viewer_log_dump
+  {"result": "momp.mix_error_rad_s"}      a field of the seed's result.json (primitive studies)
   "scale": S multiplies the value (100 for percentages).
 """
 import argparse
@@ -97,6 +98,12 @@ def select(rows, source):
 
 def figure_value(source, summary, trials, seed_dir):
     scale = source.get("scale", 1.0)
+    if "result" in source:
+        with open(os.path.join(seed_dir, "result.json")) as f:
+            v = json.load(f)
+        for key in source["result"].split("."):
+            v = v[int(key)] if isinstance(v, list) else v[key]
+        return scale * float(v)
     if "metric" in source:
         metrics = trial_metrics(seed_dir)
         name = source["metric"]
@@ -205,18 +212,20 @@ def main():
                 dirs.append(d)
                 with open(os.path.join(d, "summary.json")) as f:
                     summaries.append(json.load(f))
-                trials.append(read_trials(os.path.join(d, "trials.csv")))
+                tp = os.path.join(d, "trials.csv")
+                trials.append(read_trials(tp) if os.path.exists(tp) else [])
         if not summaries:
             for fig in st["figures"]:
                 lines.append("| %s | %s | %s | no finished seed in %s | %s |" % (sid, st["title"], fig["label"], study_dir, fig["paper"]))
             continue
-        write_curve(study_dir, trials, st.get("curve_blocks", 30))
+        if all(trials):
+            write_curve(study_dir, trials, st.get("curve_blocks", 30))
         for fig in st["figures"]:
             try:
                 vals = [figure_value(fig["source"], sm, tr, d) for sm, tr, d in zip(summaries, trials, dirs)]
                 m, h = mean_ci(vals)
                 cell = "%.*f ± %.*f%s (n = %d)" % (fig.get("digits", 1), m, fig.get("digits", 1), h, fig.get("unit", ""), len(vals))
-            except (KeyError, ValueError, ZeroDivisionError, subprocess.CalledProcessError) as e:
+            except (KeyError, ValueError, ZeroDivisionError, OSError, subprocess.CalledProcessError) as e:
                 cell = "not measured: %s" % e
             lines.append("| %s | %s | %s | %s | %s |" % (sid, st["title"], fig["label"], cell, fig["paper"]))
     lines.append("")

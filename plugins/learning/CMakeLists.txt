@@ -7,7 +7,8 @@ add_library(ttsim_learning STATIC
   bayesian_regression.cc
   gating.cc
   momp.cc
-  agent_state.cc)
+  agent_state.cc
+  momp_study.cc)
 target_include_directories(ttsim_learning PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ttsim_learning PUBLIC ttsim_primitives ttsim_engine ttsim_proto Eigen3::Eigen)
 ttsim_warnings(ttsim_learning)

@@ -5,6 +5,7 @@ ttsim_test(learning_test
     gating_test.cc
     momp_test.cc
     agent_state_test.cc
+    momp_study_test.cc
   LIBS ttsim_learning)
 
 # P4 at the kinematic level: CrKR with the WAM's forward kinematics (nominal parameters).
