@@ -228,6 +228,9 @@ def main():
             except (KeyError, ValueError, ZeroDivisionError, OSError, subprocess.CalledProcessError) as e:
                 cell = "not measured: %s" % e
             lines.append("| %s | %s | %s | %s | %s |" % (sid, st["title"], fig["label"], cell, fig["paper"]))
+    notes = [(st["id"], st["note"]) for st in studies if st.get("note") and (not only or st["id"] in only)]
+    if notes:
+        lines += ["", "Notes:", ""] + ["- %s: %s" % n for n in notes]
     lines.append("")
     with open(args.results, "w") as f:
         f.write("\n".join(lines))
