@@ -7,12 +7,12 @@
 //   BM_CrkrAdd/n          append the n-th sample (incremental Cholesky row, O(n²))
 //   BM_CrkrPredict/n      δ̄(s), σ²(s) at n samples (O(n²))
 //   BM_CrkrBatchRefit/n   dense K + λC Cholesky refit (O(n³)), what the incremental update avoids
+#include <benchmark/benchmark.h>
+
 #include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "engine/rng.h"
 #include "plugins/learning/crkr.h"
@@ -35,7 +35,8 @@ const std::vector<tp::PrimitiveParameters>& library300() {
     o.basis_count = 30;
     for (int i = 0; i < 300; ++i) {
       const tp::SyntheticStroke s = tp::synthesizeStroke(1, i, tp::StrokeOptions{});
-      out.push_back(tp::imitateStroke(s.recording, s.contact_index, o).primitive[static_cast<int>(tp::Submovement::kHit)]);
+      out.push_back(tp::imitateStroke(s.recording, s.contact_index, o)
+                        .primitive[static_cast<int>(tp::Submovement::kHit)]);
     }
     return out;
   }();
@@ -49,7 +50,8 @@ std::vector<tp::PrimitiveParameters> library(int L) {
 
 tl::MompConfig mompConfig() {
   tl::MompConfig c;
-  c.fields = {ttsim::proto::AUGMENTED_FIELD_TIME_TO_HIT, ttsim::proto::AUGMENTED_FIELD_JOINT_POSITION,
+  c.fields = {ttsim::proto::AUGMENTED_FIELD_TIME_TO_HIT,
+              ttsim::proto::AUGMENTED_FIELD_JOINT_POSITION,
               ttsim::proto::AUGMENTED_FIELD_JOINT_VELOCITY};
   c.gating.length_scale = Eigen::VectorXd::Constant(15, 0.3);
   c.min_coefficient = 0.0;  // worst case for set-up: every primitive blended
@@ -105,7 +107,9 @@ void BM_NaiveMixtureTick(benchmark::State& state) {
   for (const auto& p : lib) prims.emplace_back(p);
   const tp::PrimitiveParameters& p0 = lib.front();
   auto restart = [&] {
-    for (auto& p : prims) p.start(p0.start_position, p0.start_velocity, p0.start_acceleration, p0.goal_position, p0.goal_velocity, p0.duration_s);
+    for (auto& p : prims)
+      p.start(p0.start_position, p0.start_velocity, p0.start_acceleration, p0.goal_position,
+              p0.goal_velocity, p0.duration_s);
   };
   restart();
   const double c = 1.0 / static_cast<double>(lib.size());
@@ -206,7 +210,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     const auto base = seconds_.find("BM_Baseline_Tick7");
     if (base == seconds_.end()) return;
-    std::printf("\nCPU-time ratios against BM_Baseline_Tick7 (one tick of one 7-DoF primitive), same run:\n");
+    std::printf(
+        "\nCPU-time ratios against BM_Baseline_Tick7 (one tick of one 7-DoF primitive), same "
+        "run:\n");
     for (const std::string& name : order_) {
       std::printf("  %-40s %12.2f x\n", name.c_str(), seconds_[name] / base->second);
     }

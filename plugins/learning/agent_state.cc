@@ -71,7 +71,8 @@ Crkr crkrFromProto(const proto::CrkrState& state) {
     c.prior_mean = toVector(cfg.prior_mean());
     c.exploration_scale = toVector(cfg.exploration_scale());
     Crkr crkr(c);
-    for (const auto& s : state.sample()) crkr.add(toVector(s.state()), toVector(s.delta()), s.cost());
+    for (const auto& s : state.sample())
+      crkr.add(toVector(s.state()), toVector(s.delta()), s.cost());
     return crkr;
   });
 }
@@ -152,8 +153,9 @@ GatingNetwork gatingFromProto(const proto::GatingState& s) {
     const int dim = static_cast<int>(s.dim());
     const int L = s.primitive_size();
     if (dim < 1 || s.centre_size() != L * dim) {
-      throw std::invalid_argument("centre: expected " + std::to_string(L) + " x " + std::to_string(dim) +
-                                  " values, got " + std::to_string(s.centre_size()));
+      throw std::invalid_argument("centre: expected " + std::to_string(L) + " x " +
+                                  std::to_string(dim) + " values, got " +
+                                  std::to_string(s.centre_size()));
     }
     Eigen::MatrixXd centres(L, dim);
     for (int i = 0; i < L; ++i) {
@@ -162,8 +164,8 @@ GatingNetwork gatingFromProto(const proto::GatingState& s) {
     std::vector<BayesianRegression> theta;
     for (const auto& r : s.primitive()) theta.push_back(regressionFromProto(r));
     std::vector<bool> pruned(s.pruned().begin(), s.pruned().end());
-    return GatingNetwork(gatingConfigFromProto(s.config()), centres, std::move(theta), std::move(pruned),
-                         toVector(s.peak()), s.observations());
+    return GatingNetwork(gatingConfigFromProto(s.config()), centres, std::move(theta),
+                         std::move(pruned), toVector(s.peak()), s.observations());
   });
 }
 

@@ -11,7 +11,8 @@ namespace {
 
 void checkPositive(double v, const char* what) {
   if (!(v > 0.0) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string(what) + ": expected a finite value > 0, got " + std::to_string(v));
+    throw std::invalid_argument(std::string(what) + ": expected a finite value > 0, got " +
+                                std::to_string(v));
   }
 }
 
@@ -20,8 +21,10 @@ void checkPositive(double v, const char* what) {
 BayesianRegression::BayesianRegression(const Eigen::Ref<const Eigen::VectorXd>& prior_mean,
                                        double prior_precision, double noise_precision)
     : prior_mean_(prior_mean), alpha_(prior_precision), beta_(noise_precision) {
-  if (prior_mean_.size() < 1) throw std::invalid_argument("regression features: expected >= 1, got 0");
-  if (!prior_mean_.allFinite()) throw std::invalid_argument("regression prior_mean: expected finite values");
+  if (prior_mean_.size() < 1)
+    throw std::invalid_argument("regression features: expected >= 1, got 0");
+  if (!prior_mean_.allFinite())
+    throw std::invalid_argument("regression prior_mean: expected finite values");
   checkPositive(alpha_, "prior_precision");
   checkPositive(beta_, "noise_precision");
   const auto p = prior_mean_.size();
@@ -58,9 +61,11 @@ void BayesianRegression::update(const Eigen::Ref<const Eigen::VectorXd>& phi, do
     throw std::invalid_argument("regression phi: expected " + std::to_string(mean_.size()) +
                                 ", got " + std::to_string(phi.size()));
   }
-  if (!phi.allFinite() || !std::isfinite(target)) throw std::invalid_argument("regression: expected finite phi and target");
+  if (!phi.allFinite() || !std::isfinite(target))
+    throw std::invalid_argument("regression: expected finite phi and target");
   if (!(weight >= 0.0) || !std::isfinite(weight)) {
-    throw std::invalid_argument("regression weight: expected a finite value >= 0, got " + std::to_string(weight));
+    throw std::invalid_argument("regression weight: expected a finite value >= 0, got " +
+                                std::to_string(weight));
   }
   ++updates_;
   if (weight == 0.0) return;
@@ -71,7 +76,9 @@ void BayesianRegression::update(const Eigen::Ref<const Eigen::VectorXd>& phi, do
   solve();
 }
 
-void BayesianRegression::solve() { mean_ = precision_.llt().solve(information_); }
+void BayesianRegression::solve() {
+  mean_ = precision_.llt().solve(information_);
+}
 
 Eigen::MatrixXd BayesianRegression::covariance() const {
   return precision_.llt().solve(Eigen::MatrixXd::Identity(precision_.rows(), precision_.cols()));

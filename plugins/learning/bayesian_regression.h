@@ -11,9 +11,8 @@
 // i.e. for m₀ = 0 the weighted ridge regression solution β V_N Φᵀ W t.
 #pragma once
 
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 namespace ttsim::learning {
 
@@ -36,14 +35,14 @@ class BayesianRegression {
   void update(const Eigen::Ref<const Eigen::VectorXd>& phi, double weight, double target);
 
   double predict(const Eigen::Ref<const Eigen::VectorXd>& phi) const { return mean_.dot(phi); }
-  const Eigen::VectorXd& mean() const { return mean_; }           // θ
-  Eigen::MatrixXd covariance() const;                              // V = P⁻¹
-  const Eigen::MatrixXd& precision() const { return precision_; } // P
+  const Eigen::VectorXd& mean() const { return mean_; }                // θ
+  Eigen::MatrixXd covariance() const;                                  // V = P⁻¹
+  const Eigen::MatrixXd& precision() const { return precision_; }      // P
   const Eigen::VectorXd& information() const { return information_; }  // b = Pθ
   const Eigen::VectorXd& priorMean() const { return prior_mean_; }
   double priorPrecision() const { return alpha_; }
   double noisePrecision() const { return beta_; }
-  double evidence() const { return evidence_; }   // Σ c over all updates
+  double evidence() const { return evidence_; }  // Σ c over all updates
   std::uint64_t updates() const { return updates_; }
 
  private:

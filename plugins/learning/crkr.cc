@@ -17,20 +17,25 @@ std::string sizeMessage(const std::string& what, Eigen::Index expected, Eigen::I
 }  // namespace
 
 void CrkrConfig::validate() {
-  if (state_dim < 1) throw std::invalid_argument("crkr.state_dim: expected >= 1, got " + std::to_string(state_dim));
+  if (state_dim < 1)
+    throw std::invalid_argument("crkr.state_dim: expected >= 1, got " + std::to_string(state_dim));
   if (output_dim < 1) {
-    throw std::invalid_argument("crkr.output_dim: expected >= 1, got " + std::to_string(output_dim));
+    throw std::invalid_argument("crkr.output_dim: expected >= 1, got " +
+                                std::to_string(output_dim));
   }
   if (!(ridge > 0.0) || !std::isfinite(ridge)) {
-    throw std::invalid_argument("crkr.ridge: expected a finite value > 0, got " + std::to_string(ridge));
+    throw std::invalid_argument("crkr.ridge: expected a finite value > 0, got " +
+                                std::to_string(ridge));
   }
   if (length_scale.size() != state_dim) {
-    throw std::invalid_argument(sizeMessage("crkr.kernel_length_scale", state_dim, length_scale.size()));
+    throw std::invalid_argument(
+        sizeMessage("crkr.kernel_length_scale", state_dim, length_scale.size()));
   }
   for (Eigen::Index m = 0; m < length_scale.size(); ++m) {
     if (!(length_scale(m) > 0.0) || !std::isfinite(length_scale(m))) {
       throw std::invalid_argument("crkr.kernel_length_scale[" + std::to_string(m) +
-                                  "]: expected a finite value > 0, got " + std::to_string(length_scale(m)));
+                                  "]: expected a finite value > 0, got " +
+                                  std::to_string(length_scale(m)));
     }
   }
   if (prior_mean.size() == 0) prior_mean = Eigen::VectorXd::Zero(output_dim);
@@ -38,9 +43,11 @@ void CrkrConfig::validate() {
   if (prior_mean.size() != output_dim) {
     throw std::invalid_argument(sizeMessage("crkr.prior_mean", output_dim, prior_mean.size()));
   }
-  if (!prior_mean.allFinite()) throw std::invalid_argument("crkr.prior_mean: expected finite values");
+  if (!prior_mean.allFinite())
+    throw std::invalid_argument("crkr.prior_mean: expected finite values");
   if (exploration_scale.size() != output_dim) {
-    throw std::invalid_argument(sizeMessage("crkr.exploration_scale", output_dim, exploration_scale.size()));
+    throw std::invalid_argument(
+        sizeMessage("crkr.exploration_scale", output_dim, exploration_scale.size()));
   }
   if (!exploration_scale.allFinite() || (exploration_scale.array() < 0.0).any()) {
     throw std::invalid_argument("crkr.exploration_scale: expected finite values >= 0");
@@ -79,13 +86,16 @@ void Crkr::forwardSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd& out) const 
 
 void Crkr::add(const Eigen::Ref<const Eigen::VectorXd>& state,
                const Eigen::Ref<const Eigen::VectorXd>& delta, double cost) {
-  if (state.size() != config_.state_dim) throw std::invalid_argument(sizeMessage("crkr state", config_.state_dim, state.size()));
+  if (state.size() != config_.state_dim)
+    throw std::invalid_argument(sizeMessage("crkr state", config_.state_dim, state.size()));
   if (delta.size() != config_.output_dim) {
     throw std::invalid_argument(sizeMessage("crkr delta", config_.output_dim, delta.size()));
   }
-  if (!state.allFinite() || !delta.allFinite()) throw std::invalid_argument("crkr sample: expected finite state and delta");
+  if (!state.allFinite() || !delta.allFinite())
+    throw std::invalid_argument("crkr sample: expected finite state and delta");
   if (!(cost > 0.0) || !std::isfinite(cost)) {
-    throw std::invalid_argument("crkr cost: expected a finite value > 0, got " + std::to_string(cost));
+    throw std::invalid_argument("crkr cost: expected a finite value > 0, got " +
+                                std::to_string(cost));
   }
   if (n_ == states_.rows()) reserve(2 * n_);
   for (int j = 0; j < n_; ++j) k_(j) = kernel(states_.row(j).transpose(), state);
@@ -107,7 +117,8 @@ void Crkr::add(const Eigen::Ref<const Eigen::VectorXd>& state,
 
 double Crkr::predict(const Eigen::Ref<const Eigen::VectorXd>& state,
                      Eigen::Ref<Eigen::VectorXd> mean) const {
-  if (state.size() != config_.state_dim) throw std::invalid_argument(sizeMessage("crkr state", config_.state_dim, state.size()));
+  if (state.size() != config_.state_dim)
+    throw std::invalid_argument(sizeMessage("crkr state", config_.state_dim, state.size()));
   if (mean.size() != config_.output_dim) {
     throw std::invalid_argument(sizeMessage("crkr mean", config_.output_dim, mean.size()));
   }
@@ -126,7 +137,8 @@ double Crkr::variance(const Eigen::Ref<const Eigen::VectorXd>& state) const {
 void Crkr::sample(const Eigen::Ref<const Eigen::VectorXd>& state, RngStream& rng,
                   Eigen::Ref<Eigen::VectorXd> delta) const {
   const double sigma = std::sqrt(predict(state, delta));
-  for (int o = 0; o < config_.output_dim; ++o) delta(o) += sigma * config_.exploration_scale(o) * rng.normal();
+  for (int o = 0; o < config_.output_dim; ++o)
+    delta(o) += sigma * config_.exploration_scale(o) * rng.normal();
 }
 
 Eigen::MatrixXd Crkr::factor() const {
@@ -137,7 +149,8 @@ Eigen::MatrixXd Crkr::factor() const {
 Eigen::MatrixXd Crkr::gram() const {
   Eigen::MatrixXd a(n_, n_);
   for (int i = 0; i < n_; ++i) {
-    for (int j = 0; j < n_; ++j) a(i, j) = kernel(states_.row(i).transpose(), states_.row(j).transpose());
+    for (int j = 0; j < n_; ++j)
+      a(i, j) = kernel(states_.row(i).transpose(), states_.row(j).transpose());
     a(i, i) += config_.ridge * costs_(i);
   }
   return a;

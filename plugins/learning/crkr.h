@@ -85,11 +85,11 @@ class Crkr {
   CrkrConfig config_;
   Eigen::VectorXd inv_length2_;  // 1/ℓ²
   int n_ = 0;
-  Eigen::MatrixXd states_;   // capacity × state_dim
-  Eigen::MatrixXd deltas_;   // capacity × output_dim
-  Eigen::VectorXd costs_;    // capacity
-  Eigen::MatrixXd lt_;       // Lᵀ: capacity × capacity, upper triangle of the first n_ columns
-  Eigen::MatrixXd w_;        // capacity × output_dim
+  Eigen::MatrixXd states_;  // capacity × state_dim
+  Eigen::MatrixXd deltas_;  // capacity × output_dim
+  Eigen::VectorXd costs_;   // capacity
+  Eigen::MatrixXd lt_;      // Lᵀ: capacity × capacity, upper triangle of the first n_ columns
+  Eigen::MatrixXd w_;       // capacity × output_dim
   mutable Eigen::VectorXd k_, v_;  // scratch
 };
 

@@ -12,7 +12,9 @@ namespace ttsim::learning {
 namespace {
 
 void require(bool ok, const std::string& field, double value, const char* expected) {
-  if (!ok) throw std::invalid_argument("gating." + field + " = " + std::to_string(value) + ": expected " + expected);
+  if (!ok)
+    throw std::invalid_argument("gating." + field + " = " + std::to_string(value) + ": expected " +
+                                expected);
 }
 
 }  // namespace
@@ -27,8 +29,10 @@ void GatingConfig::validate(int dim) const {
     require(length_scale(m) > 0.0 && std::isfinite(length_scale(m)),
             "length_scale[" + std::to_string(m) + "]", length_scale(m), "a finite value > 0");
   }
-  require(prior_precision > 0.0 && std::isfinite(prior_precision), "prior_precision", prior_precision, "> 0");
-  require(noise_precision > 0.0 && std::isfinite(noise_precision), "noise_precision", noise_precision, "> 0");
+  require(prior_precision > 0.0 && std::isfinite(prior_precision), "prior_precision",
+          prior_precision, "> 0");
+  require(noise_precision > 0.0 && std::isfinite(noise_precision), "noise_precision",
+          noise_precision, "> 0");
   require(reward_scale > 0.0 && std::isfinite(reward_scale), "reward_scale", reward_scale, "> 0");
   require(std::isfinite(locality_gain), "locality_gain", locality_gain, "a finite value");
   require(prune_ratio > 0.0 && prune_ratio < 1.0, "prune_ratio", prune_ratio, "a value in (0, 1)");
@@ -38,7 +42,8 @@ void GatingConfig::validate(int dim) const {
 GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres)
     : config_(std::move(config)), centres_(std::move(centres)) {
   if (centres_.rows() < 1) throw std::invalid_argument("gating: expected >= 1 primitive, got 0");
-  if (!centres_.allFinite()) throw std::invalid_argument("gating: expected finite augmented states");
+  if (!centres_.allFinite())
+    throw std::invalid_argument("gating: expected finite augmented states");
   config_.validate(dim());
   inv_length2_ = config_.length_scale.array().square().inverse();
   Eigen::VectorXd prior(kFeatures);
@@ -59,7 +64,8 @@ GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres,
                                 " regressions, pruned flags and peaks");
   }
   for (const BayesianRegression& t : theta) {
-    if (t.features() != kFeatures) throw std::invalid_argument("gating state: expected 2 features per primitive");
+    if (t.features() != kFeatures)
+      throw std::invalid_argument("gating state: expected 2 features per primitive");
   }
   theta_ = std::move(theta);
   pruned_ = std::move(pruned);
@@ -73,14 +79,16 @@ int GatingNetwork::activeCount() const {
 
 void GatingNetwork::checkX(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   if (x.size() != dim()) {
-    throw std::invalid_argument("gating x: expected " + std::to_string(dim()) + ", got " + std::to_string(x.size()));
+    throw std::invalid_argument("gating x: expected " + std::to_string(dim()) + ", got " +
+                                std::to_string(x.size()));
   }
 }
 
 void GatingNetwork::features(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
                              Eigen::Ref<Eigen::VectorXd> phi) const {
   checkX(x);
-  const double d2 = ((x.transpose() - centres_.row(i)).array().square() * inv_length2_.transpose().array()).sum();
+  const double d2 =
+      ((x.transpose() - centres_.row(i)).array().square() * inv_length2_.transpose().array()).sum();
   phi(0) = 1.0;
   phi(1) = std::exp(-0.5 * d2);
 }
@@ -95,7 +103,8 @@ void GatingNetwork::weights(const Eigen::Ref<const Eigen::VectorXd>& x,
                             Eigen::Ref<Eigen::VectorXd> gamma) const {
   checkX(x);
   if (gamma.size() != size()) {
-    throw std::invalid_argument("gating weights: expected " + std::to_string(size()) + ", got " + std::to_string(gamma.size()));
+    throw std::invalid_argument("gating weights: expected " + std::to_string(size()) + ", got " +
+                                std::to_string(gamma.size()));
   }
   double top = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < size(); ++i) {
@@ -115,8 +124,8 @@ void GatingNetwork::update(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& coefficients, double reward) {
   checkX(x);
   if (coefficients.size() != size()) {
-    throw std::invalid_argument("gating coefficients: expected " + std::to_string(size()) + ", got " +
-                                std::to_string(coefficients.size()));
+    throw std::invalid_argument("gating coefficients: expected " + std::to_string(size()) +
+                                ", got " + std::to_string(coefficients.size()));
   }
   Eigen::Matrix<double, kFeatures, 1> phi;
   const double target = config_.reward_scale * reward;
@@ -129,7 +138,8 @@ void GatingNetwork::update(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 void GatingNetwork::observe(const Eigen::Ref<const Eigen::VectorXd>& gamma) {
   if (gamma.size() != size()) {
-    throw std::invalid_argument("gating observe: expected " + std::to_string(size()) + ", got " + std::to_string(gamma.size()));
+    throw std::invalid_argument("gating observe: expected " + std::to_string(size()) + ", got " +
+                                std::to_string(gamma.size()));
   }
   const double top = gamma.maxCoeff();
   if (!(top > 0.0)) return;

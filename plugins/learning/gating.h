@@ -22,23 +22,22 @@
 // is exactly 0. The last active primitive is never pruned.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "plugins/learning/bayesian_regression.h"
 
 namespace ttsim::learning {
 
 struct GatingConfig {
-  Eigen::VectorXd length_scale;    // ℓ per dimension of x (> 0)
-  double prior_precision = 1.0;    // α
-  double noise_precision = 1.0;    // β
-  double reward_scale = 10.0;      // ρ (> 0)
-  double locality_gain = 3.0;      // κ, prior mean of the Gaussian feature's weight
-  double prune_ratio = 1e-3;       // ε in (0, 1)
-  double prune_decay = 0.99;       // in [0, 1)
+  Eigen::VectorXd length_scale;  // ℓ per dimension of x (> 0)
+  double prior_precision = 1.0;  // α
+  double noise_precision = 1.0;  // β
+  double reward_scale = 10.0;    // ρ (> 0)
+  double locality_gain = 3.0;    // κ, prior mean of the Gaussian feature's weight
+  double prune_ratio = 1e-3;     // ε in (0, 1)
+  double prune_decay = 0.99;     // in [0, 1)
   std::uint64_t prune_min_observations = 100;
 
   // \throws std::invalid_argument naming the field, the value and what was expected.

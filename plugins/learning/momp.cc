@@ -11,9 +11,12 @@ namespace tp = ttsim::primitives;
 
 const char* mompModeName(MompMode mode) {
   switch (mode) {
-    case MompMode::kUntrained: return "untrained";
-    case MompMode::kBest: return "best";
-    case MompMode::kMix: return "mix";
+    case MompMode::kUntrained:
+      return "untrained";
+    case MompMode::kBest:
+      return "best";
+    case MompMode::kMix:
+      return "mix";
   }
   return "unknown";
 }
@@ -22,57 +25,76 @@ MompMode parseMompMode(const std::string& name) {
   if (name == "untrained") return MompMode::kUntrained;
   if (name == "best") return MompMode::kBest;
   if (name == "mix") return MompMode::kMix;
-  throw std::invalid_argument("momp mode = \"" + name + "\": expected \"untrained\", \"best\" or \"mix\"");
+  throw std::invalid_argument("momp mode = \"" + name +
+                              "\": expected \"untrained\", \"best\" or \"mix\"");
 }
 
 proto::MompMode toProto(MompMode mode) {
   switch (mode) {
-    case MompMode::kUntrained: return proto::MOMP_MODE_UNTRAINED;
-    case MompMode::kBest: return proto::MOMP_MODE_BEST;
-    case MompMode::kMix: return proto::MOMP_MODE_MIX;
+    case MompMode::kUntrained:
+      return proto::MOMP_MODE_UNTRAINED;
+    case MompMode::kBest:
+      return proto::MOMP_MODE_BEST;
+    case MompMode::kMix:
+      return proto::MOMP_MODE_MIX;
   }
   return proto::MOMP_MODE_UNSPECIFIED;
 }
 
 MompMode fromProto(proto::MompMode mode) {
   switch (mode) {
-    case proto::MOMP_MODE_UNTRAINED: return MompMode::kUntrained;
-    case proto::MOMP_MODE_BEST: return MompMode::kBest;
-    case proto::MOMP_MODE_MIX: return MompMode::kMix;
-    default: break;
+    case proto::MOMP_MODE_UNTRAINED:
+      return MompMode::kUntrained;
+    case proto::MOMP_MODE_BEST:
+      return MompMode::kBest;
+    case proto::MOMP_MODE_MIX:
+      return MompMode::kMix;
+    default:
+      break;
   }
-  throw std::invalid_argument("momp mode: expected UNTRAINED, BEST or MIX, got " + std::to_string(static_cast<int>(mode)));
+  throw std::invalid_argument("momp mode: expected UNTRAINED, BEST or MIX, got " +
+                              std::to_string(static_cast<int>(mode)));
 }
 
 namespace {
 
 int fieldSize(proto::AugmentedField f, int dofs) {
   switch (f) {
-    case proto::AUGMENTED_FIELD_HIT_POSITION: return 3;
-    case proto::AUGMENTED_FIELD_RACKET_VELOCITY: return 3;
-    case proto::AUGMENTED_FIELD_TIME_TO_HIT: return 1;
-    case proto::AUGMENTED_FIELD_JOINT_POSITION: return dofs;
-    case proto::AUGMENTED_FIELD_JOINT_VELOCITY: return dofs;
-    default: break;
+    case proto::AUGMENTED_FIELD_HIT_POSITION:
+      return 3;
+    case proto::AUGMENTED_FIELD_RACKET_VELOCITY:
+      return 3;
+    case proto::AUGMENTED_FIELD_TIME_TO_HIT:
+      return 1;
+    case proto::AUGMENTED_FIELD_JOINT_POSITION:
+      return dofs;
+    case proto::AUGMENTED_FIELD_JOINT_VELOCITY:
+      return dofs;
+    default:
+      break;
   }
-  throw std::invalid_argument("augmented state field " + std::to_string(static_cast<int>(f)) +
-                              ": expected HIT_POSITION, RACKET_VELOCITY, TIME_TO_HIT, JOINT_POSITION or JOINT_VELOCITY");
+  throw std::invalid_argument(
+      "augmented state field " + std::to_string(static_cast<int>(f)) +
+      ": expected HIT_POSITION, RACKET_VELOCITY, TIME_TO_HIT, JOINT_POSITION or JOINT_VELOCITY");
 }
 
 template <class Repeated>
 void append(const Repeated& values, int expected, const std::string& who, const char* field,
             Eigen::VectorXd& out, int& at) {
   if (values.size() != expected) {
-    throw std::invalid_argument(who + ": augmented_state." + field + ": expected " + std::to_string(expected) +
-                                " values, got " + std::to_string(values.size()));
+    throw std::invalid_argument(who + ": augmented_state." + field + ": expected " +
+                                std::to_string(expected) + " values, got " +
+                                std::to_string(values.size()));
   }
   for (int k = 0; k < expected; ++k) out(at++) = values.Get(k);
 }
 
 Eigen::MatrixXd centresOf(const std::vector<tp::PrimitiveParameters>& library,
                           const std::vector<proto::AugmentedField>& fields) {
-  if (library.empty()) throw std::invalid_argument("momp: expected a library of >= 1 primitive, got 0");
-  if (fields.empty()) throw std::invalid_argument("momp: expected >= 1 augmented-state field, got 0");
+  if (library.empty())
+    throw std::invalid_argument("momp: expected a library of >= 1 primitive, got 0");
+  if (fields.empty())
+    throw std::invalid_argument("momp: expected >= 1 augmented-state field, got 0");
   const int dofs = library.front().dofs();
   Eigen::MatrixXd centres(static_cast<Eigen::Index>(library.size()), augmentedSize(fields, dofs));
   for (std::size_t i = 0; i < library.size(); ++i) {
@@ -105,7 +127,8 @@ Eigen::VectorXd augmentedVector(const proto::DmpAugmentedState& state,
         append(state.racket_velocity_mps(), 3, who, "racket_velocity_mps", x, at);
         break;
       case proto::AUGMENTED_FIELD_TIME_TO_HIT:
-        if (!state.has_time_to_hit_s()) throw std::invalid_argument(who + ": augmented_state.time_to_hit_s: missing");
+        if (!state.has_time_to_hit_s())
+          throw std::invalid_argument(who + ": augmented_state.time_to_hit_s: missing");
         x(at++) = state.time_to_hit_s();
         break;
       case proto::AUGMENTED_FIELD_JOINT_POSITION:
@@ -114,7 +137,8 @@ Eigen::VectorXd augmentedVector(const proto::DmpAugmentedState& state,
       case proto::AUGMENTED_FIELD_JOINT_VELOCITY:
         append(state.joint_velocity_rad_s(), dofs, who, "joint_velocity_rad_s", x, at);
         break;
-      default: fieldSize(f, dofs);  // throws
+      default:
+        fieldSize(f, dofs);  // throws
     }
   }
   return x;
@@ -130,7 +154,8 @@ MompPolicy::MompPolicy(std::vector<tp::PrimitiveParameters> library, MompConfig 
 MompPolicy::MompPolicy(std::vector<tp::PrimitiveParameters> library, MompConfig config,
                        GatingNetwork gating, std::uint64_t movements, std::uint64_t updates)
     : MompPolicy(std::move(library), std::move(config)) {
-  if (gating.size() != size() || gating.dim() != stateSize() || gating.centres() != gating_.centres()) {
+  if (gating.size() != size() || gating.dim() != stateSize() ||
+      gating.centres() != gating_.centres()) {
     throw std::invalid_argument("momp state: the gating network does not belong to this library");
   }
   gating_ = std::move(gating);
@@ -144,8 +169,9 @@ MompPolicy::MompPolicy(std::vector<tp::PrimitiveParameters> library, MompConfig 
 // from δ), so mix_ holds copies with one common duration_s, which collapseMixture compares.
 void MompPolicy::prepareLibrary() {
   if (!(config_.min_coefficient >= 0.0 && config_.min_coefficient < 1.0)) {
-    throw std::invalid_argument("momp.min_coefficient = " + std::to_string(config_.min_coefficient) +
-                                ": expected a value in [0, 1)");
+    throw std::invalid_argument(
+        "momp.min_coefficient = " + std::to_string(config_.min_coefficient) +
+        ": expected a value in [0, 1)");
   }
   mix_ = library_;
   std::vector<const tp::PrimitiveParameters*> ptrs;
@@ -155,7 +181,8 @@ void MompPolicy::prepareLibrary() {
   }
   const Eigen::VectorXd c = Eigen::VectorXd::Constant(size(), 1.0 / size());
   const tp::PrimitiveParameters& p0 = mix_.front();
-  tp::collapseMixture(ptrs, c, p0.start_position, p0.goal_position);  // throws, naming the primitive
+  tp::collapseMixture(ptrs, c, p0.start_position,
+                      p0.goal_position);  // throws, naming the primitive
 }
 
 void MompPolicy::coefficients(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -177,7 +204,8 @@ void MompPolicy::startMovement(const Eigen::Ref<const Eigen::VectorXd>& x,
                                const Eigen::Ref<const Eigen::VectorXd>& goal_velocity,
                                double duration_s) {
   if (x.size() != stateSize()) {
-    throw std::invalid_argument("momp x: expected " + std::to_string(stateSize()) + ", got " + std::to_string(x.size()));
+    throw std::invalid_argument("momp x: expected " + std::to_string(stateSize()) + ", got " +
+                                std::to_string(x.size()));
   }
   if (y0.size() != dofs() || goal.size() != dofs()) {
     throw std::invalid_argument("momp y0/goal: expected " + std::to_string(dofs()) + " entries");
@@ -226,7 +254,9 @@ double MompPolicy::effectiveMixed() const {
 
 int MompPolicy::learn(double reward) {
   if (!pending_) throw std::logic_error("MompPolicy::learn: no movement since the last update");
-  if (!std::isfinite(reward)) throw std::invalid_argument("momp reward: expected a finite value, got " + std::to_string(reward));
+  if (!std::isfinite(reward))
+    throw std::invalid_argument("momp reward: expected a finite value, got " +
+                                std::to_string(reward));
   pending_ = false;
   if (config_.mode == MompMode::kUntrained) return 0;
   gating_.update(x_, c_, reward);

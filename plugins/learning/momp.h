@@ -23,11 +23,10 @@
 // of the meta-parameters, and the demo duration plays no part in it.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "learning.pb.h"
 #include "plugins/learning/gating.h"
@@ -83,7 +82,8 @@ class MompPolicy {
   Eigen::VectorXd centre(int i) const { return gating_.centres().row(i).transpose(); }
 
   // The mixing coefficients c (size L, >= 0, sum 1) the current mode assigns to state x.
-  void coefficients(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> c) const;
+  void coefficients(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    Eigen::Ref<Eigen::VectorXd> c) const;
 
   // Sets up a movement for augmented state x (size stateSize()): computes c, collapses the
   // mixture and starts it from the robot's state (y0, ẏ0, ÿ0) towards the meta-parameters

@@ -41,14 +41,16 @@ tp::ImitationOptions imitationOptions(const proto::PrimitiveStudy& study) {
   return io;
 }
 
-tp::PrimitiveParameters hitPrimitive(const proto::PrimitiveStudy& study, std::uint64_t seed, int index) {
+tp::PrimitiveParameters hitPrimitive(const proto::PrimitiveStudy& study, std::uint64_t seed,
+                                     int index) {
   tp::StrokeOptions so;
   so.sample_period_s = study.demonstration().sample_period_s();
   so.jitter = study.demonstration().jitter();
   so.noise_std_rad = study.demonstration().noise_std_rad();
   const tp::SyntheticStroke s = tp::synthesizeStroke(seed, index, so);
   tp::PrimitiveParameters p =
-      tp::imitateStroke(s.recording, s.contact_index, imitationOptions(study)).primitive[static_cast<int>(tp::Submovement::kHit)];
+      tp::imitateStroke(s.recording, s.contact_index, imitationOptions(study))
+          .primitive[static_cast<int>(tp::Submovement::kHit)];
   p.name = "stroke seed=" + std::to_string(seed) + " index=" + std::to_string(index);
   return p;
 }
@@ -107,12 +109,14 @@ struct MixRun {
   std::vector<double> train_error;
 };
 
-MixRun momStudy(const std::vector<tp::PrimitiveParameters>& library, const std::vector<Situation>& train,
-                const std::vector<Situation>& eval, const proto::MompStudyOptions& o, double dt, int error_dofs) {
+MixRun momStudy(const std::vector<tp::PrimitiveParameters>& library,
+                const std::vector<Situation>& train, const std::vector<Situation>& eval,
+                const proto::MompStudyOptions& o, double dt, int error_dofs) {
   const int dofs = library.front().dofs();
   MixRun r;
   MompPolicy untrained(library, mompConfig(o, dofs, MompMode::kUntrained));
-  for (const Situation& s : eval) r.untrained += runMomp(untrained, s, dt, error_dofs).error / eval.size();
+  for (const Situation& s : eval)
+    r.untrained += runMomp(untrained, s, dt, error_dofs).error / eval.size();
   MompPolicy policy(library, mompConfig(o, dofs, MompMode::kMix));
   for (const Situation& s : train) {
     const Score sc = runMomp(policy, s, dt, error_dofs);
@@ -137,7 +141,8 @@ void writeText(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-proto::PrimitiveStudyResult runMompVelocityStudy(const proto::PrimitiveStudy& study, const std::string& out_dir) {
+proto::PrimitiveStudyResult runMompVelocityStudy(const proto::PrimitiveStudy& study,
+                                                 const std::string& out_dir) {
   if (study.kind() != proto::PRIMITIVE_STUDY_FIG8_MOMP) {
     throw std::invalid_argument("PrimitiveStudy.kind: expected FIG8_MOMP");
   }
@@ -148,17 +153,20 @@ proto::PrimitiveStudyResult runMompVelocityStudy(const proto::PrimitiveStudy& st
     throw std::invalid_argument("momp.train_trials and momp.eval_trials: expected >= 1");
   }
   if (o.error_dofs() < 1 || o.error_dofs() > 7) {
-    throw std::invalid_argument("momp.error_dofs = " + std::to_string(o.error_dofs()) + ": expected 1 ... 7");
+    throw std::invalid_argument("momp.error_dofs = " + std::to_string(o.error_dofs()) +
+                                ": expected 1 ... 7");
   }
   std::vector<unsigned> sizes(o.library_size().begin(), o.library_size().end());
   if (sizes.empty()) sizes = {1, 5, 10, 15, 20, 25};
   for (unsigned n : sizes) {
     if (n < 1 || static_cast<int>(n) > L) {
-      throw std::invalid_argument("momp.library_size = " + std::to_string(n) + ": expected 1 ... demonstration.count = " + std::to_string(L));
+      throw std::invalid_argument("momp.library_size = " + std::to_string(n) +
+                                  ": expected 1 ... demonstration.count = " + std::to_string(L));
     }
   }
-  const double dt = study.primitive().control_period_s() > 0.0 ? study.primitive().control_period_s()
-                                                              : study.demonstration().sample_period_s();
+  const double dt = study.primitive().control_period_s() > 0.0
+                        ? study.primitive().control_period_s()
+                        : study.demonstration().sample_period_s();
   const int error_dofs = static_cast<int>(o.error_dofs());
   std::filesystem::create_directories(out_dir);
 
@@ -169,8 +177,10 @@ proto::PrimitiveStudyResult runMompVelocityStudy(const proto::PrimitiveStudy& st
   for (int k = 0; k < n_situations; ++k) {
     // Situations come from their own seed, so every library seed meets the same balls.
     const tp::PrimitiveParameters p = hitPrimitive(study, o.situation_seed(), k);
-    Situation s{p.start_position, p.start_velocity, p.start_acceleration, p.goal_position, p.goal_velocity,
-                augmentedVector(p.augmented_state, kFields, p.dofs(), p.name), p.duration_s};
+    Situation s{p.start_position,     p.start_velocity,
+                p.start_acceleration, p.goal_position,
+                p.goal_velocity,      augmentedVector(p.augmented_state, kFields, p.dofs(), p.name),
+                p.duration_s};
     (k < static_cast<int>(o.train_trials()) ? train : eval).push_back(s);
   }
 
@@ -203,7 +213,8 @@ proto::PrimitiveStudyResult runMompVelocityStudy(const proto::PrimitiveStudy& st
     m->add_sweep_library_size(n);
     m->add_sweep_untrained_error_rad_s(r.untrained);
     m->add_sweep_mix_error_rad_s(r.mix);
-    fig8b += std::to_string(n) + "," + std::to_string(r.untrained) + "," + std::to_string(r.mix) + "\n";
+    fig8b +=
+        std::to_string(n) + "," + std::to_string(r.untrained) + "," + std::to_string(r.mix) + "\n";
   }
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -213,9 +224,11 @@ proto::PrimitiveStudyResult runMompVelocityStudy(const proto::PrimitiveStudy& st
   writeText(out_dir + "/fig8a.csv", buf);
   writeText(out_dir + "/fig8b.csv", fig8b);
   std::string curve = "trial,error_rad_s\n";
-  for (std::size_t k = 0; k < full.train_error.size(); ++k) curve += std::to_string(k) + "," + std::to_string(full.train_error[k]) + "\n";
+  for (std::size_t k = 0; k < full.train_error.size(); ++k)
+    curve += std::to_string(k) + "," + std::to_string(full.train_error[k]) + "\n";
   writeText(out_dir + "/train_curve.csv", curve);
-  for (const char* f : {"fig8a.csv", "fig8b.csv", "train_curve.csv", "result.json"}) result.add_file(f);
+  for (const char* f : {"fig8a.csv", "fig8b.csv", "train_curve.csv", "result.json"})
+    result.add_file(f);
   std::string json;
   google::protobuf::util::JsonPrintOptions opt;
   opt.add_whitespace = true;

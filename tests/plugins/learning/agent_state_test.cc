@@ -1,11 +1,12 @@
 // Snapshot state: a policy and a CrKR model restored from their saved bytes continue exactly
 // like the originals (same bytes, same draws, same weights), which is what makes a killed study
 // resume to the same digest.
-#include <stdexcept>
+#include "plugins/learning/agent_state.h"
 
 #include <gtest/gtest.h>
 
-#include "plugins/learning/agent_state.h"
+#include <stdexcept>
+
 #include "learning_test_util.h"
 
 namespace ttsim::learning {
@@ -33,7 +34,8 @@ void trial(MompPolicy& momp, Crkr& crkr, std::uint32_t k) {
   crkr.sample(s, explore, delta);
   const tp::PrimitiveParameters& p0 = momp.library().front();
   momp.startMovement(s, p0.start_position, p0.start_velocity, p0.start_acceleration,
-                     p0.goal_position + 0.05 * delta.head(7), p0.goal_velocity + 0.05 * delta.segment(7, 7),
+                     p0.goal_position + 0.05 * delta.head(7),
+                     p0.goal_velocity + 0.05 * delta.segment(7, 7),
                      0.4 + 0.01 * std::tanh(delta(14)));
   for (int t = 0; t < 50; ++t) momp.step(0.002);
   const double reward = std::exp(-momp.movement().position().cwiseAbs().sum());

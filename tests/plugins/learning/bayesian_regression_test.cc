@@ -1,11 +1,12 @@
 // Linear Bayesian regression (Appendix D, Algorithm 1's θ update): the online update equals the
 // closed-form weighted ridge solution, and Algorithm 1's literal covariance recursion.
-#include <stdexcept>
+#include "plugins/learning/bayesian_regression.h"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "plugins/learning/bayesian_regression.h"
+#include <Eigen/Dense>
+#include <stdexcept>
+
 #include "learning_test_util.h"
 
 namespace ttsim::learning {
@@ -38,7 +39,8 @@ TEST(BayesianRegression, OnlineUpdateEqualsClosedFormWeightedRidge) {
   for (int i = 0; i < n; ++i) lbr.update(d.phi.row(i).transpose(), d.w(i), d.t(i));
   // Appendix D, zero-mean prior: V_N = (αI + βΦᵀWΦ)⁻¹, m_N = β V_N Φᵀ W t.
   const Eigen::MatrixXd W = d.w.asDiagonal();
-  const Eigen::MatrixXd v = (alpha * Eigen::MatrixXd::Identity(p, p) + beta * d.phi.transpose() * W * d.phi).inverse();
+  const Eigen::MatrixXd v =
+      (alpha * Eigen::MatrixXd::Identity(p, p) + beta * d.phi.transpose() * W * d.phi).inverse();
   const Eigen::VectorXd m = beta * v * d.phi.transpose() * W * d.t;
   EXPECT_LT((lbr.mean() - m).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((lbr.covariance() - v).cwiseAbs().maxCoeff(), 1e-12);
@@ -55,7 +57,8 @@ TEST(BayesianRegression, NonZeroPriorMeanEqualsGeneralClosedForm) {
   EXPECT_EQ(lbr.mean(), Eigen::VectorXd(m0));
   for (int i = 0; i < n; ++i) lbr.update(d.phi.row(i).transpose(), d.w(i), d.t(i));
   const Eigen::MatrixXd W = d.w.asDiagonal();
-  const Eigen::MatrixXd vinv = alpha * Eigen::MatrixXd::Identity(p, p) + beta * d.phi.transpose() * W * d.phi;
+  const Eigen::MatrixXd vinv =
+      alpha * Eigen::MatrixXd::Identity(p, p) + beta * d.phi.transpose() * W * d.phi;
   const Eigen::VectorXd m = vinv.lu().solve(alpha * m0 + beta * d.phi.transpose() * W * d.t);
   EXPECT_LT((lbr.mean() - m).cwiseAbs().maxCoeff(), 1e-12);
 }

@@ -17,19 +17,19 @@
 // λ = 0.25; λ also sets the exploration floor σ >= √λ e near good data.
 // Choices were made on the first three seeds by looking at the learning curves (linear cost in
 // cm and λ = 0.1 or 1: no visible learning in 1,000 trials; exploration e of 0.02 rad: slow).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <utility>
 #include <vector>
 
-#include <gtest/gtest.h>
-
+#include "learning_test_util.h"
 #include "models/arm/arm_params.h"
 #include "plugins/kinematics/wam_kinematics.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/learning/crkr.h"
-#include "learning_test_util.h"
 
 namespace ttsim::learning {
 namespace {
@@ -39,10 +39,10 @@ namespace tk = ttsim::kinematics;
 // World frame at the robot base, −y towards the opponent (defaults.pbtxt geometry).
 constexpr double kG = 9.81;
 constexpr double kBallRadius = 0.02;
-constexpr double kTableZ = -1.67 + 0.76;          // table surface
-constexpr double kNetY = -0.3 - 2.74 / 2.0;        // net plane
-constexpr double kTableNearY = -0.3;               // near edge (robot side)
-constexpr double kHitPlaneY = -0.2;                // the EKF's default hitting plane
+constexpr double kTableZ = -1.67 + 0.76;     // table surface
+constexpr double kNetY = -0.3 - 2.74 / 2.0;  // net plane
+constexpr double kTableNearY = -0.3;         // near edge (robot side)
+constexpr double kHitPlaneY = -0.2;          // the EKF's default hitting plane
 constexpr double kRestitution = 0.88;
 constexpr double kRacketRadius = 0.08;
 
@@ -109,7 +109,8 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
     double t_hit = 0.0;
     if (!serve(teacher, b, t_hit)) continue;
     tk::Vector7d q;
-    if (!kin.solveIk(b.at(t_hit), normal, seed_q, ik, q).converged) continue;  // unreachable: ignored (§3.1)
+    if (!kin.solveIk(b.at(t_hit), normal, seed_q, ik, q).converged)
+      continue;  // unreachable: ignored (§3.1)
     Eigen::VectorXd d = Eigen::VectorXd::Zero(15);
     d.head(7) = q;
     d(14) = t_hit;
@@ -125,14 +126,15 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
   c.prior_mean = Eigen::VectorXd::Zero(15);
   for (const auto& d : d0) c.prior_mean += d / demos;
   c.exploration_scale = Eigen::VectorXd::Constant(15, 0.06);  // rad, rad/s
-  c.exploration_scale(14) = 0.021;                           // s
+  c.exploration_scale(14) = 0.021;                            // s
   Crkr crkr(c);
   // Cost = (distance / kCostDistance)²: a miss by half the racket radius costs 1, so a good hit
   // (λc << 1) binds the mean and a clear miss (λc >> 1) barely does. The demonstrations are
   // exact (IK to the true hitting point) and get the cost of a 1 cm miss.
   const double kCostDistance = 0.5 * kRacketRadius;
   auto cost = [&](double dist) { return std::pow(std::max(dist, 0.01) / kCostDistance, 2); };
-  for (int k = 0; k < demos; ++k) crkr.add(s0[static_cast<std::size_t>(k)], d0[static_cast<std::size_t>(k)], cost(0.0));
+  for (int k = 0; k < demos; ++k)
+    crkr.add(s0[static_cast<std::size_t>(k)], d0[static_cast<std::size_t>(k)], cost(0.0));
   // Held-out balls, scored with the greedy policy δ̄(s) before and after training.
   std::vector<Ball> test;
   RngStream held_out(seed, "p4", "test", 0);
@@ -140,7 +142,9 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
     Ball b;
     double t_true = 0.0;
     tk::Vector7d q_true;
-    if (serve(held_out, b, t_true) && kin.solveIk(b.at(t_true), normal, seed_q, ik, q_true).converged) test.push_back(b);
+    if (serve(held_out, b, t_true) &&
+        kin.solveIk(b.at(t_true), normal, seed_q, ik, q_true).converged)
+      test.push_back(b);
   }
   auto evaluate = [&](double& mean_distance, double& hits) {
     Eigen::VectorXd mean(15);
@@ -187,10 +191,11 @@ TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
       d_first += c.distance[static_cast<std::size_t>(k)] / (trials / 10);
       d_last += c.distance[static_cast<std::size_t>(trials - 1 - k)] / (trials / 10);
     }
-    std::printf("run %d: hit rate first 10 %% %.2f, last 10 %% %.2f; distance %.3f -> %.3f m; "
-                "greedy on held-out balls: %.3f -> %.3f m, hits %.2f -> %.2f\n", r,
-                first.back(), last.back(), d_first, d_last, c.test_distance_before, c.test_distance_after,
-                c.test_hits_before, c.test_hits_after);
+    std::printf(
+        "run %d: hit rate first 10 %% %.2f, last 10 %% %.2f; distance %.3f -> %.3f m; "
+        "greedy on held-out balls: %.3f -> %.3f m, hits %.2f -> %.2f\n",
+        r, first.back(), last.back(), d_first, d_last, c.test_distance_before,
+        c.test_distance_after, c.test_hits_before, c.test_hits_after);
     // Learning, measured on balls the agent never trained on: the greedy policy's miss distance
     // falls. (This kinematic-level study does not reach the paper's < 10 % -> > 90 %; see the
     // printed figures and the closing note of issue 7.)
@@ -203,15 +208,17 @@ TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
     for (double x : v) m += x / static_cast<double>(v.size());
     for (double x : v) ss += (x - m) * (x - m);
     // Student t(0.975) for up to 10 runs (engine/sweep.cc has the full table).
-    static const double t[] = {0, 12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622};
+    static const double t[] = {0,      12.7062, 4.3027, 3.1824, 2.7764,
+                               2.5706, 2.4469,  2.3646, 2.3060, 2.2622};
     const std::size_t n = v.size();
     const double h = n > 1 && n <= 10 ? t[n - 1] * std::sqrt(ss / (n - 1) / n) : 0.0;
     return std::pair<double, double>(100 * m, 100 * h);
   };
   const auto f = meanCi(first), l = meanCi(last), hb = meanCi(held_before), ha = meanCi(held_after);
-  std::printf("P4 (kinematic), %d runs x %d trials: on-policy hit rate first 10 %% %.1f ± %.1f %%, "
-              "last 10 %% %.1f ± %.1f %%; greedy on held-out balls %.1f ± %.1f %% -> %.1f ± %.1f %%\n",
-              runs, trials, f.first, f.second, l.first, l.second, hb.first, hb.second, ha.first, ha.second);
+  std::printf(
+      "P4 (kinematic), %d runs x %d trials: on-policy hit rate first 10 %% %.1f ± %.1f %%, "
+      "last 10 %% %.1f ± %.1f %%; greedy on held-out balls %.1f ± %.1f %% -> %.1f ± %.1f %%\n",
+      runs, trials, f.first, f.second, l.first, l.second, hb.first, hb.second, ha.first, ha.second);
 }
 
 }  // namespace

@@ -1,14 +1,15 @@
 // CrKR (Appendix C): the properties — interpolation with C = I and small λ, σ² >= 0 and
 // σ² → k(s,s) + λ far from data, incremental update = batch refit — plus an independent dense
 // solve, the cost/ridge equivalence, the sampling distribution and input errors.
-#include <cmath>
-#include <stdexcept>
+#include "plugins/learning/crkr.h"
 
-#include <Eigen/Cholesky>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "plugins/learning/crkr.h"
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+
 #include "learning_test_util.h"
 
 namespace ttsim::learning {
@@ -41,7 +42,8 @@ TEST(Crkr, MeanInterpolatesTrainingTargetsWithUnitCostsAndSmallRidge) {
   Eigen::VectorXd mean(4);
   for (int j = 0; j < crkr.size(); ++j) {
     crkr.predict(crkr.states().row(j).transpose(), mean);
-    EXPECT_LT((mean - crkr.deltas().row(j).transpose()).cwiseAbs().maxCoeff(), 1e-5) << "sample " << j;
+    EXPECT_LT((mean - crkr.deltas().row(j).transpose()).cwiseAbs().maxCoeff(), 1e-5)
+        << "sample " << j;
   }
 }
 
@@ -102,7 +104,8 @@ TEST(Crkr, CostScalingEqualsRidgeScaling) {
   Crkr a(config(2, 3, 0.4, 0.6)), b(config(2, 3, 0.4 * kappa, 0.6));
   RngStream rng(6, "crkr", "data", 0);
   for (int j = 0; j < 40; ++j) {
-    const Eigen::VectorXd s = uniformVector(rng, 2, -1.0, 1.0), d = uniformVector(rng, 3, -1.0, 1.0);
+    const Eigen::VectorXd s = uniformVector(rng, 2, -1.0, 1.0),
+                          d = uniformVector(rng, 3, -1.0, 1.0);
     const double c = rng.uniform(0.1, 1.0);
     a.add(s, d, kappa * c);
     b.add(s, d, c);
@@ -147,15 +150,19 @@ TEST(Crkr, SamplesFollowTheGaussianPolicy) {
 TEST(Crkr, BadInputNamesTheFieldAndTheValue) {
   Crkr crkr(config(2, 1, 0.5, 1.0));
   EXPECT_THAT([&] { crkr.add(Eigen::Vector2d(0, 0), Eigen::VectorXd::Ones(1), 0.0); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("crkr cost: expected a finite value > 0, got 0")));
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("crkr cost: expected a finite value > 0, got 0")));
   EXPECT_THAT([&] { crkr.add(Eigen::Vector3d(0, 0, 0), Eigen::VectorXd::Ones(1), 1.0); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("crkr state: expected 2, got 3")));
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("crkr state: expected 2, got 3")));
   CrkrConfig bad = config(2, 1, 0.5, 1.0);
   bad.length_scale(1) = -1.0;
   EXPECT_THAT([&] { Crkr c(bad); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("crkr.kernel_length_scale[1]: expected a finite value > 0, got -1")));
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "crkr.kernel_length_scale[1]: expected a finite value > 0, got -1")));
   bad = config(2, 1, 0.0, 1.0);
-  EXPECT_THAT([&] { Crkr c(bad); }, ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("crkr.ridge")));
+  EXPECT_THAT([&] { Crkr c(bad); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("crkr.ridge")));
 }
 
 }  // namespace

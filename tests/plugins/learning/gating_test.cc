@@ -1,13 +1,14 @@
 // The gating network (Eq. 2, Algorithm 1): γ normalised and non-negative, equal to the literal
 // ξ exp(θᵀφ) form, stable for large scores, local before training, responsive to rewards, and
 // the pruning rule.
-#include <cmath>
-#include <stdexcept>
+#include "plugins/learning/gating.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "plugins/learning/gating.h"
+#include <cmath>
+#include <stdexcept>
+
 #include "learning_test_util.h"
 
 namespace ttsim::learning {
@@ -55,7 +56,8 @@ TEST(Gating, WeightsAreNormalisedNonNegativeAndEqualEq2) {
     Eigen::VectorXd e(L);
     for (int i = 0; i < L; ++i) {
       g.features(i, x, phi);
-      const double gauss = std::exp(-0.5 * ((x - g.centres().row(i).transpose()).array() / 0.3).square().sum());
+      const double gauss =
+          std::exp(-0.5 * ((x - g.centres().row(i).transpose()).array() / 0.3).square().sum());
       EXPECT_NEAR(phi(1) / gauss, 1.0, 1e-13);
       e(i) = std::exp(g.regression(i).mean().dot(phi));
     }
@@ -98,7 +100,8 @@ TEST(Gating, RewardedPrimitiveGainsWeight) {
   double last = gamma(0);
   for (int k = 0; k < 40; ++k) {
     const int used = k % 2;
-    g.update(x, used == 0 ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d(0.0, 1.0), used == 0 ? 1.0 : 0.0);
+    g.update(x, used == 0 ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d(0.0, 1.0),
+             used == 0 ? 1.0 : 0.0);
     if (used == 1) {
       g.weights(x, gamma);
       EXPECT_GT(gamma(0), last) << k;
@@ -151,9 +154,11 @@ TEST(Gating, BadConfigNamesFieldAndValue) {
   GatingConfig cfg = config(2);
   cfg.prune_ratio = 1.5;
   EXPECT_THAT([&] { GatingNetwork g(cfg, Eigen::MatrixXd::Zero(2, 2)); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("gating.prune_ratio = 1.5")));
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("gating.prune_ratio = 1.5")));
   EXPECT_THAT([&] { GatingNetwork g(config(3), Eigen::MatrixXd::Zero(2, 2)); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("gating.length_scale: expected 2")));
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("gating.length_scale: expected 2")));
 }
 
 }  // namespace

@@ -2,10 +2,9 @@
 // library of random-weight primitives with augmented states.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "engine/rng.h"
 #include "plugins/primitives/primitive.h"
@@ -25,8 +24,9 @@ inline std::vector<primitives::PrimitiveParameters> randomLibrary(int L, std::ui
   RngStream rng(seed, "library", "augmented", 0);
   std::vector<primitives::PrimitiveParameters> lib;
   for (int i = 0; i < L; ++i) {
-    primitives::PrimitiveParameters p = primitives::testing::randomPrimitive(
-        primitives::Formulation::kMuelling2013, 7, 20, 0.4 + 0.2 * i / std::max(1, L - 1), seed * 1000 + i);
+    primitives::PrimitiveParameters p =
+        primitives::testing::randomPrimitive(primitives::Formulation::kMuelling2013, 7, 20,
+                                             0.4 + 0.2 * i / std::max(1, L - 1), seed * 1000 + i);
     p.name = "p" + std::to_string(i);
     for (int k = 0; k < 3; ++k) p.augmented_state.add_hit_position_m(rng.uniform(-0.5, 0.5));
     for (int k = 0; k < 3; ++k) p.augmented_state.add_racket_velocity_mps(rng.uniform(-1.0, 1.0));

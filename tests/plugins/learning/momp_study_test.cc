@@ -1,12 +1,12 @@
 // The P6 study (Fig. 8) on a tiny configuration: its outputs are consistent with each other
 // and a bad configuration names the field.
-#include <filesystem>
-#include <stdexcept>
+#include "plugins/learning/momp_study.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "plugins/learning/momp_study.h"
+#include <filesystem>
+#include <stdexcept>
 
 namespace ttsim::learning {
 namespace {
@@ -50,8 +50,8 @@ TEST(MompStudy, BadConfigurationNamesTheField) {
   proto::PrimitiveStudy s = tinyStudy();
   s.mutable_momp()->add_library_size(9);
   EXPECT_THAT([&] { runMompVelocityStudy(s, ::testing::TempDir() + "/momp_bad"); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  ::testing::HasSubstr("momp.library_size = 9: expected 1 ... demonstration.count = 4")));
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "momp.library_size = 9: expected 1 ... demonstration.count = 4")));
 }
 
 }  // namespace

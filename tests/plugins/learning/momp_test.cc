@@ -1,11 +1,12 @@
 // The MoMP policy (Eq. 1, Algorithm 2): the collapsed mixture equals the naive L-fold mixture of
 // the primitives' outputs with the gating network's γ, the modes, and library checks.
-#include <stdexcept>
+#include "plugins/learning/momp.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "plugins/learning/momp.h"
+#include <stdexcept>
+
 #include "learning_test_util.h"
 
 namespace ttsim::learning {
@@ -44,8 +45,10 @@ TEST(Momp, CollapsedMixtureEqualsNaiveMixtureOfPrimitives) {
   RngStream rng(3, "momp", "state", 0);
   const Eigen::VectorXd x = uniformVector(rng, 6, -0.5, 0.5);
   const tp::PrimitiveParameters& p0 = momp.library().front();
-  const Eigen::VectorXd y0 = p0.start_position, yd0 = p0.start_velocity, ydd0 = p0.start_acceleration;
-  const Eigen::VectorXd goal = p0.goal_position.array() + 0.2, goal_vel = p0.goal_velocity.array() - 0.3;
+  const Eigen::VectorXd y0 = p0.start_position, yd0 = p0.start_velocity,
+                        ydd0 = p0.start_acceleration;
+  const Eigen::VectorXd goal = p0.goal_position.array() + 0.2,
+                        goal_vel = p0.goal_velocity.array() - 0.3;
   momp.startMovement(x, y0, yd0, ydd0, goal, goal_vel, T);
   const Eigen::VectorXd c = momp.lastCoefficients();
   ASSERT_EQ(momp.mixedCount(), L);
@@ -105,7 +108,8 @@ TEST(Momp, ModesSelectMixOrBestAndUntrainedNeverLearns) {
                      p.goal_velocity, 0.45);
   EXPECT_EQ(best.mixedCount(), 1);
   tp::Primitive alone(p);
-  alone.start(p.start_position, p.start_velocity, p.start_acceleration, p.goal_position, p.goal_velocity, 0.45);
+  alone.start(p.start_position, p.start_velocity, p.start_acceleration, p.goal_position,
+              p.goal_velocity, 0.45);
   for (int k = 0; k < 200; ++k) {
     best.step(0.002);
     alone.step(0.002);
@@ -122,15 +126,17 @@ TEST(Momp, ModesSelectMixOrBestAndUntrainedNeverLearns) {
 TEST(Momp, LibraryErrorsNameThePrimitive) {
   auto lib = randomLibrary(3, 6);
   lib[2].augmented_state.clear_racket_velocity_mps();
-  EXPECT_THAT([&] { MompPolicy m(lib, config(MompMode::kMix)); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
-                  "primitive 2 (\"p2\"): augmented_state.racket_velocity_mps: expected 3 values, got 0")));
+  EXPECT_THAT(
+      [&] { MompPolicy m(lib, config(MompMode::kMix)); },
+      ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+          "primitive 2 (\"p2\"): augmented_state.racket_velocity_mps: expected 3 values, got 0")));
   lib = randomLibrary(3, 6);
   lib[1].basis = tp::GaussianBasis(20, lib[1].alpha_z, 0.6);
   EXPECT_THAT([&] { MompPolicy m(lib, config(MompMode::kMix)); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("primitive 1 does not share")));
-  EXPECT_THAT([&] { parseMompMode("blend"); },
-              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("momp mode = \"blend\"")));
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("primitive 1 does not share")));
+  EXPECT_THAT([&] { parseMompMode("blend"); }, ::testing::ThrowsMessage<std::invalid_argument>(
+                                                   ::testing::HasSubstr("momp mode = \"blend\"")));
   MompPolicy ok(randomLibrary(2, 7), config(MompMode::kMix));
   EXPECT_THROW(ok.learn(1.0), std::logic_error);
   EXPECT_THROW(ok.step(0.002), std::logic_error);
