@@ -176,25 +176,36 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     qd0.setZero();
     qdd0.setZero();
   }
-  const HitPlan h = planner_.plan(
-      t_hit, p, v, planned_ ? plan_.q_hit : rest_, speed_scale_,
-      [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03);
-  if (!h.ok) {
-    if (!planned_) unreachable_ = h.reason;
-    return;
-  }
-  // The stages as configured first; if that stroke leaves the limits or comes too close to
-  // the table, a shallower backswing, then also a shorter follow-through.
+  // The hitting configuration from the usual seed (with the planner's own choice for table
+  // clearance) first; if no stroke to it passes the checks, other elbow swivels: the whole
+  // stroke, not just the hit, has to stay clear of the table and inside the limits. For each,
+  // the stages as configured, then a shallower backswing, then a shorter follow-through too.
   std::string why;
   std::shared_ptr<const StrokeTrajectory> stroke;
-  for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
-    StageTimes st = stages_;
-    st.backswing_fraction *= back;
-    st.follow_through_s *= ft;
-    stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
-                        cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
-                        [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
-    if (stroke) break;
+  HitPlan h;
+  const Vector7d first_seed = planned_ ? plan_.q_hit : rest_;
+  for (int attempt = 0; attempt < 5 && !stroke; ++attempt) {
+    Vector7d seed = attempt == 0 ? first_seed : rest_;
+    if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
+    h = attempt == 0 ? planner_.plan(t_hit, p, v, seed, speed_scale_,
+                                     [this](const Vector7d& q) { return tableDistance(q); },
+                                     clearance_m_ + 0.03)
+                     : planner_.plan(t_hit, p, v, seed, speed_scale_);
+    if (!h.ok) {
+      why = h.reason;
+      if (attempt == 0 && h.reason.find("unreachable") == std::string::npos) break;
+      continue;
+    }
+    for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
+      StageTimes st = stages_;
+      st.backswing_fraction *= back;
+      st.follow_through_s *= ft;
+      stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
+                          cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
+                          [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
+      if (stroke) break;
+    }
+    if (planned_) break;  // re-planning: keep to the committed swivel
   }
   if (!stroke) {
     if (!planned_) unreachable_ = why;
