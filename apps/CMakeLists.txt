@@ -1,5 +1,5 @@
 # The ttsim command-line app.
-add_library(ttsim_app STATIC builder.cc primitive_run.cc)
+add_library(ttsim_app STATIC builder.cc primitive_run.cc movement_library.cc)
 target_link_libraries(ttsim_app PUBLIC ttsim_engine ttsim_world ttsim_plugins_builtin ttsim_primitives ttsim_learning)
 ttsim_warnings(ttsim_app)
 

@@ -15,11 +15,13 @@
 
 #include "apps/builder.h"
 #include "apps/primitive_run.h"
+#include "apps/movement_library.h"
 #include "apps/report.h"
 #include "engine/plugin_registry.h"
 #include "engine/progress.h"
 #include "engine/study.h"
 #include "engine/sweep.h"
+#include "plugins/primitives/serialization.h"
 #include "plugins/builtin/builtin.h"
 
 namespace {
@@ -293,6 +295,40 @@ int cmdMerge(const std::string& dir) {
   return kExitOk;
 }
 
+struct LibraryArgs {
+  std::string run_dir;
+  std::string out;
+  int max = 0;
+  bool successful_only = false;
+  bool text = false;
+};
+
+// `ttsim library RUN_DIR --out LIB.pb`: the run's recorded strokes → a movement library.
+int cmdLibrary(const LibraryArgs& a) {
+  app::LibraryOptions o;
+  o.max_strokes = a.max;
+  o.successful_only = a.successful_only;
+  const app::LibraryBuild b = app::buildMovementLibraryFromRun(a.run_dir, o);
+  primitives::writeLibrary(b.library, a.out);
+  std::string text_path;
+  if (a.text) {
+    const auto dot = a.out.find_last_of('.');
+    const auto slash = a.out.find_last_of('/');
+    text_path = (dot == std::string::npos || (slash != std::string::npos && dot < slash)
+                     ? a.out
+                     : a.out.substr(0, dot)) + ".pbtxt";
+    if (text_path != a.out) primitives::writeLibrary(b.library, text_path);
+  }
+  for (const auto& s : b.skipped) std::fprintf(stderr, "library: skipped %s\n", s.c_str());
+  std::printf("library %s: %d strokes of %d demonstrations (%s, %zu unsegmentable skipped), %d "
+              "primitives; imitation residual RMS mean %.3g rad, max %.3g rad%s%s\n",
+              a.out.c_str(), b.strokes_used, b.demonstrations,
+              a.successful_only ? "successful only" : "all", b.skipped.size(), b.library.primitive_size(),
+              b.mean_rmse_rad, b.max_rmse_rad, text_path.empty() ? "" : "; text ",
+              text_path.c_str());
+  return kExitOk;
+}
+
 int cmdReport(const std::string& dir) {
   std::printf("wrote %s\n", app::writeReport(dir).c_str());
   return kExitOk;
@@ -372,6 +408,15 @@ int main(int argc, char** argv) {
       "report", "write RUN_DIR/report.html: a self-contained HTML study report (exit 2 on a bad RUN_DIR)");
   report->add_option("run_dir", report_dir, "a run, seeds (seed-N/) or primitive-study folder")->required();
 
+  LibraryArgs la;
+  auto* library = app.add_subcommand(
+      "library", "build a movement library (DmpLibrary) from a run's recorded demonstrations (exit 2 on bad input)");
+  library->add_option("run_dir", la.run_dir, "a run folder whose player recorded demonstrations")->required();
+  library->add_option("--out", la.out, "library file: .pb (binary) or .pbtxt (text)")->required();
+  library->add_option("--max", la.max, "use at most N strokes, in trial order")->check(CLI::Range(1, 1000000));
+  library->add_flag("--successful-only", la.successful_only, "only strokes that returned the ball onto the court");
+  library->add_flag("--text", la.text, "also write the library in text format (LIB.pbtxt)");
+
   std::string plugins_footer = "Built-in plugins:";
   for (const auto& [k, v] : plugins::builtinRegistry().list()) plugins_footer += "\n  " + k + "  " + v;
   plugins_footer += "\nExit codes: 0 success, 1 run failed, 2 bad input.";
@@ -404,6 +449,7 @@ int main(int argc, char** argv) {
     }
     if (*merge) return cmdMerge(merge_dir);
     if (*report) return cmdReport(report_dir);
+    if (*library) return cmdLibrary(la);
     std::fputs(app.help().c_str(), stdout);
     return kExitOk;
   } catch (const ScenarioError& e) {
@@ -411,6 +457,9 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   } catch (const app::ReportInputError& e) {
     std::fprintf(stderr, "report: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const app::LibraryInputError& e) {
+    std::fprintf(stderr, "library: %s\n", e.what());
     return kExitBadInput;
   } catch (const CLI::ValidationError& e) {
     std::fprintf(stderr, "%s\n", e.what());

@@ -49,10 +49,20 @@ StrokeSegments segmentStroke(const Eigen::Ref<const Eigen::MatrixXd>& velocity, 
       break;
     }
   }
-  if (ft_end < 0) throw std::invalid_argument("segmentStroke: the movement does not stop after contact");
-
   const Eigen::VectorXd speed = velocity.colwise().norm().transpose();
   const double threshold = options.onset_fraction * speed.maxCoeff();
+  if (ft_end < 0) {
+    // The arm came to (near) rest without reversing along u — e.g. a follow-through that ends
+    // at zero velocity and a return that sets off in the same projected direction: the stop is
+    // the first local minimum of the joint speed below the rest threshold.
+    for (int k = contact_index + 1; k + 1 < K; ++k) {
+      if (speed(k) < threshold && speed(k) <= speed(k - 1) && speed(k) <= speed(k + 1)) {
+        ft_end = k;
+        break;
+      }
+    }
+  }
+  if (ft_end < 0) throw std::invalid_argument("segmentStroke: the movement does not stop after contact");
   int onset = 0;
   while (onset < hit_start && !(speed(onset) > threshold)) ++onset;
   int rest = K - 1;

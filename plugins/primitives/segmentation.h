@@ -7,7 +7,9 @@
 // hitting direction u = q̇(t_c)/‖q̇(t_c)‖ at contact, s(t) = uᵀq̇(t). Searching outward from the
 // contact (where the arm is fast, so noise cannot fake a crossing):
 //   hit start        = last sign change of s before contact (backward → forward);
-//   follow-through end = first sign change of s after contact (the forward motion stops);
+//   follow-through end = first sign change of s after contact (the forward motion stops), or,
+//                        if s never reverses, the first local minimum of ‖q̇‖ below the rest
+//                        threshold (the arm stops, then moves on in the same direction);
 // each at the sample with the smaller |s| of the crossing pair. The prepare segment starts at the
 // movement onset (first sample with ‖q̇‖ > onset_fraction · max‖q̇‖) and the return segment ends
 // at the last such sample (the arm at rest again).

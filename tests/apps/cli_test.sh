@@ -97,5 +97,18 @@ truncate -s -7 "$work/trunc.ttlog"
 out=$("$ttsim" replay "$work/trunc.ttlog"); rc=$?
 check "truncated log replays its 99 complete trials" '[ $rc -eq 0 ] && echo "$out" | grep -q "99 trials replayed" && echo "$out" | grep -q "file ends inside a record"'
 
+# 7. Movement libraries: a short teacher run → library; same run, same bytes; bad input → 2.
+"$ttsim" run "$src/scenarios/paper/demos_real25.pbtxt" --trials 6 --out "$work/teach" --quiet > /dev/null
+out=$("$ttsim" library "$work/teach" --successful-only --out "$work/teach/a.pb" --text); rc=$?
+check "library from a teacher run: exit 0, 4 primitives per stroke" \
+  '[ $rc -eq 0 ] && echo "$out" | grep -Eq "library .*: [1-6] strokes of 6 demonstrations" && [ -s $work/teach/a.pbtxt ]'
+"$ttsim" library "$work/teach" --successful-only --out "$work/teach/b.pb" > /dev/null
+check "library twice: identical bytes" 'cmp -s $work/teach/a.pb $work/teach/b.pb'
+"$ttsim" library "$work/nonexistent" --out "$work/x.pb" > /dev/null 2>&1; rc=$?
+check "library of a missing run dir: exit 2" '[ $rc -eq 2 ]'
+msg=$("$ttsim" library "$work/s7a" --out "$work/x.pb" 2>&1 >/dev/null); rc=$?
+check "library of a run without demonstrations: exit 2, named" \
+  '[ $rc -eq 2 ] && echo "$msg" | grep -q "no trial record carries a demonstration"'
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -174,6 +174,26 @@ TEST(Segmentation, RobustToEncoderNoiseAndRejectsBadContact) {
   EXPECT_THROW(segmentStroke(Eigen::MatrixXd::Zero(7, 100), 50), std::invalid_argument);
 }
 
+// A follow-through that stops (speed down to 1e-3 of its peak) and a return that sets off in
+// the same projected direction, as the analytic player's recorded strokes can: the projected
+// velocity never reverses, and the stop is the local minimum of the speed at sample 200.
+TEST(Segmentation, StopWithoutReversalIsTheSpeedMinimum) {
+  const double pi = std::acos(-1.0);
+  Eigen::MatrixXd v = Eigen::MatrixXd::Zero(1, 400);
+  for (int k = 0; k < 100; ++k) v(0, k) = -std::sin(pi * k / 100.0);
+  for (int k = 100; k < 200; ++k) v(0, k) = 1e-3 + std::sin(pi * (k - 100) / 100.0);
+  for (int k = 200; k < 300; ++k) v(0, k) = 1e-3 + 0.5 * std::sin(pi * (k - 200) / 100.0);
+  for (int k = 300; k < 400; ++k) v(0, k) = 1e-3;  // creeping on, never reversing
+  const StrokeSegments seg = segmentStroke(v, 150);
+  EXPECT_EQ(seg[Submovement::kHit].first, 100);
+  EXPECT_EQ(seg[Submovement::kFollowThrough].first, 150);
+  EXPECT_EQ(seg[Submovement::kFollowThrough].last, 200);
+  EXPECT_EQ(seg[Submovement::kReturn].first, 200);
+  // Without a stop (speed never below 2 % of the peak after contact) it is still an error.
+  for (int k = 200; k < 400; ++k) v(0, k) = 0.5;
+  EXPECT_THROW(segmentStroke(v, 150), std::invalid_argument);
+}
+
 TEST(StrokeSynthesis, DeterministicPerSeedAndIndex) {
   const SyntheticStroke a = synthesizeStroke(11, 2, StrokeOptions{});
   const SyntheticStroke b = synthesizeStroke(11, 2, StrokeOptions{});
