@@ -1,13 +1,12 @@
 #include "apps/movement_library.h"
 
+#include <google/protobuf/text_format.h>
 #include <sys/stat.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-
-#include <google/protobuf/text_format.h>
-#include <Eigen/Geometry>
 
 #include "engine/recorder.h"
 #include "plugins/primitives/serialization.h"
@@ -55,7 +54,8 @@ primitives::Demonstration demonstrationOf(const proto::StrokeDemonstration& d,
 
 int contactSample(const proto::StrokeDemonstration& d, const std::string& where) {
   if (!d.contact() || !d.has_contact_t_s()) {
-    throw LibraryInputError(where + ": demonstration.contact = false: the racket never met the ball, "
+    throw LibraryInputError(where +
+                            ": demonstration.contact = false: the racket never met the ball, "
                             "so the stroke has no hit to segment at (expected a stroke with "
                             "contact; --successful-only takes only returned balls)");
   }
@@ -94,8 +94,9 @@ LibraryBuild buildMovementLibrary(const std::vector<proto::TrialRecord>& trials,
     chosen.push_back(&t);
   }
   if (out.demonstrations == 0) {
-    throw LibraryInputError("no trial record carries a demonstration (expected a run of the "
-                            "analytic player with record_demonstration: true)");
+    throw LibraryInputError(
+        "no trial record carries a demonstration (expected a run of the "
+        "analytic player with record_demonstration: true)");
   }
   if (chosen.empty()) {
     throw LibraryInputError(std::to_string(out.demonstrations) +
@@ -119,7 +120,8 @@ LibraryBuild buildMovementLibrary(const std::vector<proto::TrialRecord>& trials,
       out.skipped.push_back(where + ": cannot segment or imitate the stroke: " + e.what());
       continue;
     }
-    const primitives::Demonstration full = primitives::sliceDemonstration(demo, 0, static_cast<int>(demo.position.cols()) - 1);
+    const primitives::Demonstration full =
+        primitives::sliceDemonstration(demo, 0, static_cast<int>(demo.position.cols()) - 1);
     const std::vector<double> normal(d.racket_normal().begin(), d.racket_normal().end());
     const std::vector<double> quat = racketQuaternionFromNormal(normal);
     for (int i = 0; i < 4; ++i) {
@@ -136,7 +138,8 @@ LibraryBuild buildMovementLibrary(const std::vector<proto::TrialRecord>& trials,
       a.clear_hit_position_m();
       a.clear_racket_velocity_mps();
       a.clear_racket_orientation_wxyz();
-      for (int k = 0; k < 3 && k < d.ball_at_hit_size(); ++k) a.add_hit_position_m(d.ball_at_hit(k));
+      for (int k = 0; k < 3 && k < d.ball_at_hit_size(); ++k)
+        a.add_hit_position_m(d.ball_at_hit(k));
       for (double v : d.racket_velocity_mps()) a.add_racket_velocity_mps(v);
       for (double v : quat) a.add_racket_orientation_wxyz(v);
       out.library.add_primitive()->CopyFrom(primitives::toProto(p));
@@ -146,16 +149,19 @@ LibraryBuild buildMovementLibrary(const std::vector<proto::TrialRecord>& trials,
   }
   if (out.strokes_used == 0) {
     throw LibraryInputError("none of the " + std::to_string(chosen.size()) +
-                            " chosen strokes could be segmented (first: " + out.skipped.front() + ")");
+                            " chosen strokes could be segmented (first: " + out.skipped.front() +
+                            ")");
   }
   out.mean_rmse_rad = rmse_sum / rmse_count;
   return out;
 }
 
-LibraryBuild buildMovementLibraryFromRun(const std::string& run_dir, const LibraryOptions& options) {
+LibraryBuild buildMovementLibraryFromRun(const std::string& run_dir,
+                                         const LibraryOptions& options) {
   if (!isDir(run_dir)) throw LibraryInputError(run_dir + ": no such run directory");
   const std::string log = run_dir + "/log.ttlog";
-  if (!isFile(log)) throw LibraryInputError(log + ": cannot read (missing; expected a `ttsim run` output folder)");
+  if (!isFile(log))
+    throw LibraryInputError(log + ": cannot read (missing; expected a `ttsim run` output folder)");
   LogReadResult lr;
   try {
     lr = readLog(log);

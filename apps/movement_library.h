@@ -24,16 +24,16 @@ class LibraryInputError : public std::runtime_error {
 };
 
 struct LibraryOptions {
-  int max_strokes = 0;          ///< use at most this many strokes, in trial order (0 = all)
-  bool successful_only = false; ///< only strokes whose trial outcome is RETURNED_ON
+  int max_strokes = 0;           ///< use at most this many strokes, in trial order (0 = all)
+  bool successful_only = false;  ///< only strokes whose trial outcome is RETURNED_ON
   primitives::ImitationOptions imitation;  ///< defaults: Mülling 2013, 30 basis functions
 };
 
 struct LibraryBuild {
   proto::DmpLibrary library;
-  int demonstrations = 0;           ///< trial records carrying a demonstration
-  int strokes_used = 0;             ///< strokes imitated (4 primitives each)
-  std::vector<std::uint32_t> trial; ///< trial index of every stroke used
+  int demonstrations = 0;            ///< trial records carrying a demonstration
+  int strokes_used = 0;              ///< strokes imitated (4 primitives each)
+  std::vector<std::uint32_t> trial;  ///< trial index of every stroke used
   /// Chosen strokes that segmentStroke/imitate rejected ("trial N: reason"), skipped: the next
   /// stroke in trial order takes their place under max_strokes.
   std::vector<std::string> skipped;

@@ -1,14 +1,14 @@
 // Movement libraries from recorded demonstrations (apps/movement_library.h; issue 6 item 3):
 // a short teacher run with the oracle → library, checked against the recordings themselves.
+#include "apps/movement_library.h"
+
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 
-#include <Eigen/Geometry>
-
 #include "apps/builder.h"
-#include "apps/movement_library.h"
 #include "engine/study.h"
 #include "plugins/primitives/primitive.h"
 #include "plugins/primitives/serialization.h"
@@ -111,7 +111,8 @@ TEST(MovementLibrary, PrimitivesReproduceTheirSegments) {
     prim.rollout(p.provenance.sample_period_s(), count - 1, y, yd, ydd);
     double err = 0.0;
     for (int k = 0; k < count; ++k) {
-      for (int j = 0; j < 7; ++j) err = std::max(err, std::abs(y(j, k) - d.q_rad((first + k) * 7 + j)));
+      for (int j = 0; j < 7; ++j)
+        err = std::max(err, std::abs(y(j, k) - d.q_rad((first + k) * 7 + j)));
     }
     worst_pos = std::max(worst_pos, err);
     // The primitive starts exactly on the recording.
@@ -120,12 +121,14 @@ TEST(MovementLibrary, PrimitivesReproduceTheirSegments) {
       const auto& a = p.augmented_state;
       for (int j = 0; j < 7; ++j) {
         worst_hit_q = std::max(worst_hit_q, std::abs(y(j, count - 1) - a.joint_position_rad(j)));
-        worst_hit_qd = std::max(worst_hit_qd, std::abs(yd(j, count - 1) - a.joint_velocity_rad_s(j)));
+        worst_hit_qd =
+            std::max(worst_hit_qd, std::abs(yd(j, count - 1) - a.joint_velocity_rad_s(j)));
       }
     }
   }
-  std::printf("max |y - q_demo| %.3g rad; hit end: |q - q_hit| %.3g rad, |qd - qd_hit| %.3g rad/s\n",
-              worst_pos, worst_hit_q, worst_hit_qd);
+  std::printf(
+      "max |y - q_demo| %.3g rad; hit end: |q - q_hit| %.3g rad, |qd - qd_hit| %.3g rad/s\n",
+      worst_pos, worst_hit_q, worst_hit_qd);
   EXPECT_LT(worst_pos, 1e-3);
   EXPECT_LT(worst_hit_q, 5e-5);
   EXPECT_LT(worst_hit_qd, 3e-3);
@@ -152,8 +155,10 @@ TEST(MovementLibrary, FileRoundTripIsBitIdentical) {
 TEST(MovementLibrary, SameRunSameLibraryBytes) {
   app::LibraryOptions o;
   o.successful_only = true;
-  const std::string a = app::buildMovementLibrary(teacherRun(4), "s", "n", o).library.SerializeAsString();
-  const std::string b = app::buildMovementLibrary(records(), "s", "n", o).library.SerializeAsString();
+  const std::string a =
+      app::buildMovementLibrary(teacherRun(4), "s", "n", o).library.SerializeAsString();
+  const std::string b =
+      app::buildMovementLibrary(records(), "s", "n", o).library.SerializeAsString();
   EXPECT_EQ(a, b);
 }
 
