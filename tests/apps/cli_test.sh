@@ -101,7 +101,7 @@ check "truncated log replays its 99 complete trials" '[ $rc -eq 0 ] && echo "$ou
 "$ttsim" run "$src/scenarios/paper/demos_real25.pbtxt" --trials 6 --out "$work/teach" --quiet > /dev/null
 out=$("$ttsim" library "$work/teach" --successful-only --out "$work/teach/a.pb" --text); rc=$?
 check "library from a teacher run: exit 0, 4 primitives per stroke" \
-  '[ $rc -eq 0 ] && echo "$out" | grep -Eq "library .*: [1-6] strokes of 6 demonstrations" && [ -s $work/teach/a.pbtxt ]'
+  '[ $rc -eq 0 ] && n=$(echo "$out" | sed -E "s/.*: ([0-9]+) strokes of [1-6] demonstrations.*/\1/") && [ "$n" -ge 1 ] && echo "$out" | grep -q ", $((4 * n)) primitives;" && [ -s $work/teach/a.pbtxt ]'
 "$ttsim" library "$work/teach" --successful-only --out "$work/teach/b.pb" > /dev/null
 check "library twice: identical bytes" 'cmp -s $work/teach/a.pb $work/teach/b.pb'
 "$ttsim" library "$work/nonexistent" --out "$work/x.pb" > /dev/null 2>&1; rc=$?
