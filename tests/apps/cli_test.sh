@@ -95,7 +95,7 @@ fi
 cp "$work/s7a/log.ttlog" "$work/trunc.ttlog"
 truncate -s -7 "$work/trunc.ttlog"
 out=$("$ttsim" replay "$work/trunc.ttlog"); rc=$?
-check "truncated log replays its 99 complete trials" '[ $rc -eq 0 ] && echo "$out" | grep -q "99 trials replayed" && echo "$out" | grep -q "file ends inside a record"'
+check "truncated log replays its 29 complete trials" '[ $rc -eq 0 ] && echo "$out" | grep -q "29 trials replayed" && echo "$out" | grep -q "file ends inside a record"'
 
 # 7. Movement libraries: a short teacher run → library; same run, same bytes; bad input → 2.
 "$ttsim" run "$src/scenarios/paper/demos_real25.pbtxt" --trials 6 --out "$work/teach" --quiet > /dev/null
