@@ -6,6 +6,7 @@
 
 #include "engine/simulation.h"
 #include "messages.pb.h"
+#include "models/arm/arm_interface.h"
 #include "models/ball/ball_model.h"
 #include "scenario.pb.h"
 
@@ -13,7 +14,10 @@ namespace ttsim::models {
 
 class Tracer final : public Component {
  public:
-  Tracer(std::string name, const proto::Recording& cfg, const ball::BallModel& ball);
+  /// `arm` (may be null): also sample the racket and the joint angles, at the trace rate and
+  /// at every racket contact's exact time.
+  Tracer(std::string name, const proto::Recording& cfg, const ball::BallModel& ball,
+         const arm::ArmInterface* arm = nullptr);
 
   void declare(Wiring& wiring) override;
   void onTrialStart(EngineContext& ctx) override;
@@ -21,7 +25,9 @@ class Tracer final : public Component {
 
  private:
   proto::Recording cfg_;
+  void sampleRacket(double t_s);
   const ball::BallModel& ball_;
+  const arm::ArmInterface* arm_;
   bool active_ = false;
   proto::TrialTrace trace_;
 };

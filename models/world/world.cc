@@ -124,7 +124,7 @@ void addWorld(Simulation& sim, const LoadedScenario& sc, ArmBinding arm, Service
   }
   sim.add(std::make_unique<Referee>("referee", s));
   if (s.recording().trace_rate_hz() > 0) {
-    sim.add(std::make_unique<Tracer>("tracer", s.recording(), ball));
+    sim.add(std::make_unique<Tracer>("tracer", s.recording(), ball, services.find<arm::ArmInterface>("arm")));
   }
 }
 

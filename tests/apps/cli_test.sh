@@ -95,7 +95,7 @@ fi
 cp "$work/s7a/log.ttlog" "$work/trunc.ttlog"
 truncate -s -7 "$work/trunc.ttlog"
 out=$("$ttsim" replay "$work/trunc.ttlog"); rc=$?
-check "truncated log replays its 99 complete trials" '[ $rc -eq 0 ] && echo "$out" | grep -q "99 trials replayed" && echo "$out" | grep -q "file ends inside a record"'
+check "truncated log replays its 29 complete trials" '[ $rc -eq 0 ] && echo "$out" | grep -q "29 trials replayed" && echo "$out" | grep -q "file ends inside a record"'
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -1,5 +1,6 @@
-// Test fixture for the replay's racket path, until the arm fills TrialTrace.racket: copies a
-// run folder and, in its log, gives the first traced trial racket samples. The racket follows
+// Test fixture for the replay's racket path, besides the arm's real one: copies a run folder
+// and, in its log, gives the first traced trial the arm did not strike a synthetic racket path
+// (replacing its resting-arm samples). The racket follows
 // the ball's own samples, plus a sample exactly at the first contact, which becomes a RACKET
 // contact. Every trial also gets a metric "fixture.primitive" (trial index mod 3), as a learning
 // agent would record the primitive it used. The browser test then checks that the page puts
@@ -57,9 +58,12 @@ int main(int argc, char** argv) {
       m->set_name("fixture.primitive");
       m->set_value(static_cast<double>(rec.trial().index() % 3));
     }
+    bool struck = false;  // the arm really hit this ball: leave its trial as it is
+    for (const auto& c : rec.trial().trace().contact()) struck |= c.surface() == ttsim::proto::RACKET;
     if (!done && rec.has_trial() && rec.trial().has_trace() &&
-        rec.trial().trace().contact_size() > 0) {
+        rec.trial().trace().contact_size() > 0 && !struck) {
       auto* tr = rec.mutable_trial()->mutable_trace();
+      tr->clear_racket();  // the resting arm's samples give way to the synthetic path
       auto* c = tr->mutable_contact(0);
       c->set_surface(ttsim::proto::RACKET);
       // Racket samples at the ball's sample times, and one at the contact, in time order.

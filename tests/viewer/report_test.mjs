@@ -138,7 +138,8 @@ async function runCase(caseName, kind, runDir, dumpPath) {
             const rs = tr.racket.find((r) => r[0] === c.t);
             check(rs && got.racket && got.racketVisible &&
               Math.hypot(got.racket.p[0] - rs[1], got.racket.p[1] - rs[2], got.racket.p[2] - rs[3]) <= 1e-12 &&
-              Math.hypot(got.racket.p[0] - got.p[0], got.racket.p[1] - got.p[1], got.racket.p[2] - got.p[2]) <= 1e-12,
+              // the ball touches the racket disc (radius 0.08 m) at that instant
+              Math.hypot(got.racket.p[0] - got.p[0], got.racket.p[1] - got.p[1], got.racket.p[2] - got.p[2]) <= 0.08 + 0.02 + 1e-6,
               `trial ${tr.i}: racket (${got.racket && got.racket.p}) not with the ball (${got.p}) at the racket contact, recorded racket ${rs}`);
             ++racketChecked;
           }

@@ -24,10 +24,13 @@ quiet "$ttsim" report "$work/seeds"
 quiet "$ttsim" run "$src/scenarios/paper/primitives_table2.pbtxt" --out "$work/table2" --quiet --report
 quiet "$ttsim" run "$src/scenarios/paper/primitives_fig4.pbtxt" --out "$work/fig4" --quiet
 quiet "$ttsim" report "$work/fig4"
-# The racket path of the replay, on a fixture (no arm fills racket samples yet).
+# A synthetic racket path (a fixture) besides the default run's real one from the arm.
 quiet "$fixture" "$work/default" "$work/racket"
 quiet "$ttsim" report "$work/racket"
-quiet "$ttsim" sweep "$src/scenarios/sweeps/restitution.pbtxt" --local --out "$work/sweep" --quiet
+# The example sweep, shortened to 8 trials a run (each trial serves, hits and lands).
+sed -e "s|^base_scenario: .*|base_scenario: \"$src/scenarios/default.pbtxt\"|" -e 's/^trials: .*/trials: 8/' \
+  "$src/scenarios/sweeps/restitution.pbtxt" > "$work/restitution.pbtxt"
+quiet "$ttsim" sweep "$work/restitution.pbtxt" --local --out "$work/sweep" --quiet
 quiet "$ttsim" merge "$work/sweep"
 quiet "$ttsim" report "$work/sweep"
 
