@@ -111,6 +111,10 @@ class Component {
   virtual std::string saveState() const { return {}; }
   /// @throws std::runtime_error if the bytes are not a state this component wrote.
   virtual void loadState(const std::string& bytes) { (void)bytes; }
+  /// Replay only: the record this trial produced when it was recorded, given before the
+  /// trial runs again. A component whose inputs came from outside the simulation (the
+  /// hardware bridge's robot samples) takes them from here instead.
+  virtual void prepareReplay(const proto::TrialRecord& recorded) { (void)recorded; }
 
  private:
   std::string name_;

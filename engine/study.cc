@@ -465,6 +465,7 @@ ReplayResult replayLog(const std::string& log_path, const SimulationBuilder& bui
       return out;
     }
     proto::TrialRecord got;
+    for (const auto& c : sim.components()) c->prepareReplay(want);
     sim.runTrial(want.index(), got, plan[i].phase, plan[i].learning);
     ++out.trials_compared;
     if (got.digest() != want.digest()) {
