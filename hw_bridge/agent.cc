@@ -303,6 +303,7 @@ void WamAgent::acceptCommand(const Datagram& d) {
   segment_ = seg;
   have_segment_ = true;
   last_cmd_seq_applied_ = d.header().seq();
+  applied_cmd_age_ = static_cast<std::uint32_t>(age);
   last_fresh_cmd_tick_ = k_;
   expire_ticks_ = c.expire_ticks() ? std::min(c.expire_ticks(), config_.hold_after_ticks)
                                    : config_.hold_after_ticks;
@@ -385,6 +386,7 @@ void WamAgent::sendState(TimeNs now_ns) {
   s->set_last_cmd_seq_applied(last_cmd_seq_applied_);
   s->set_cmd_age_ticks(static_cast<std::uint32_t>(std::max<std::int64_t>(0, k_ - last_fresh_cmd_tick_)));
   s->set_cmd_success_rate(cmdSuccessRate());
+  s->set_applied_cmd_age_ticks(applied_cmd_age_);
   *s->mutable_drops() = drops_;
   s->set_loop_max_cycle_us(loop_max_cycle_us_);
   s->set_loop_missed_releases(loop_missed_);

@@ -170,6 +170,7 @@ class WamAgent {
   bool have_segment_ = false;
   Segment segment_;
   std::uint64_t last_cmd_seq_applied_ = 0;
+  std::uint32_t applied_cmd_age_ = 0;
   std::int64_t last_fresh_cmd_tick_ = 0;
   std::uint32_t expire_ticks_ = 0;
   Vector7d q_ref_ = Vector7d::Zero();       // first-CMD reference after ARM/RESUME

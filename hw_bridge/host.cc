@@ -164,6 +164,7 @@ bool HostSession::drain() {
     s.clamp_flags = st_msg.clamp_flags();
     s.cmd_success_rate = st_msg.cmd_success_rate();
     s.cmd_age_ticks = st_msg.cmd_age_ticks();
+    s.applied_cmd_age_ticks = st_msg.applied_cmd_age_ticks();
     s.recv_ns = now;
     s.send_ns = d.header().send_time_ns();
     if (d.header().echo_time_ns() > 0) s.rtt_ns = now - d.header().echo_time_ns();

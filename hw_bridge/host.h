@@ -42,7 +42,8 @@ struct RobotSample {
   FaultCode fault = FAULT_NONE;
   std::uint32_t clamp_flags = 0;
   double cmd_success_rate = 0.0;
-  std::uint32_t cmd_age_ticks = 0;
+  std::uint32_t cmd_age_ticks = 0;         ///< ticks since the agent's last fresh CMD
+  std::uint32_t applied_cmd_age_ticks = 0; ///< that CMD's age (tick - its reflected STATE)
   TimeNs recv_ns = 0;            ///< host clock
   TimeNs send_ns = 0;            ///< agent clock
   TimeNs rtt_ns = -1;            ///< from the echoed send time, if any

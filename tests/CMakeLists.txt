@@ -1,4 +1,4 @@
-foreach(sub engine apps models/world models/ball models/arm plugins/primitives plugins/kinematics plugins/estimation viewer)
+foreach(sub engine apps hw_bridge models/world models/ball models/arm plugins/primitives plugins/kinematics plugins/estimation viewer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -1,0 +1,2 @@
+ttsim_test(hw_bridge_fault_matrix_test SOURCES fault_matrix_test.cc LIBS ttsim_hw_bridge)
+target_include_directories(hw_bridge_fault_matrix_test PRIVATE ${PROJECT_SOURCE_DIR})
