@@ -333,8 +333,12 @@ void WamAgent::computeDesired() {
       tau_ff_ = segment_.tau_ff;
       std::string reason;
       if (!segment_.torque_mode) {
-        if (!shield_.clampPosition(q_des_, clamp_flags_, &reason) ||
-            (have_prev_ && !shield_.stepOk(q_des_prev_, q_des_, k_ - q_des_prev_tick_, &reason))) {
+        // A step is an error only if it is far from both the previous reference and the
+        // measured posture (a move to where the arm is, e.g. a hold, is always allowed).
+        const bool step_ok =
+            (have_prev_ && shield_.stepOk(q_des_prev_, q_des_, k_ - q_des_prev_tick_, nullptr)) ||
+            shield_.stepOk(plant_.q(), q_des_, 1, &reason);
+        if (!shield_.clampPosition(q_des_, clamp_flags_, &reason) || !step_ok) {
           drops_.set_rejected(drops_.rejected() + 1);
           enterHold(FAULT_CMD_REJECTED);
         }

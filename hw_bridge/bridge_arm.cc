@@ -354,6 +354,7 @@ void BridgeArm::onTrialStart(EngineContext& ctx) {
   pending_ = false;
   pending_trajectory_.reset();
   trajectory_.reset();
+  have_prev_point_ = false;
   if (replay_) {
     link_ = replay_.get();
   } else {
@@ -570,6 +571,19 @@ void BridgeArm::controlTick(EngineContext& ctx) {
   Segment seg;
   buildSegment(seg);
   ShieldResult r = shield_.checkSegment(seg);
+  // The reference must continue from the last one sent or start where the arm is (the agent
+  // applies the same rule and would hold).
+  if (r.ok && !seg.torque_mode) {
+    const std::int64_t k_robot = base_tick_ + k_;
+    std::string why;
+    const bool continues =
+        (have_prev_point_ && shield_.stepOk(prev_point_, seg.q[0], seg.t0_tick - prev_point_tick_, nullptr)) ||
+        shield_.stepOk(q1_, seg.q[0], seg.t0_tick - k_robot, &why);
+    if (!continues) {
+      r.ok = false;
+      r.reason = "the reference neither continues the last one nor starts at the arm: " + why;
+    }
+  }
   if (!r.ok) {
     ++host_rejects_;
     stop(r.nonfinite ? StopReason::kBadCommand : StopReason::kNextJointLimit,
@@ -583,6 +597,11 @@ void BridgeArm::controlTick(EngineContext& ctx) {
   if (r.clamp_flags) ++host_clamps_;
   if (r.clamp_flags & CLAMP_TORQUE) faults_ |= arm::kFaultTorqueSaturated;
   ++commands_;
+  if (!seg.torque_mode) {
+    have_prev_point_ = true;
+    prev_point_ = seg.q[0];
+    prev_point_tick_ = seg.t0_tick;
+  }
   link_->send(seg, expected_);
 }
 

@@ -178,6 +178,9 @@ class BridgeArm final : public ContinuousModel, public arm::ArmInterface {
   TimeNs tp_ns_ = 0, t0_ns_ = 0, t1_ns_ = 0;
   Vector7d qp_ = Vector7d::Zero(), qdp_ = Vector7d::Zero(), q0_ = Vector7d::Zero(),
            qd0_ = Vector7d::Zero(), q1_ = Vector7d::Zero(), qd1_ = Vector7d::Zero();
+  bool have_prev_point_ = false;
+  Vector7d prev_point_ = Vector7d::Zero();  // point 0 of the last segment sent
+  std::int64_t prev_point_tick_ = 0;
   std::vector<arm::StopRecord> stops_;
   std::uint64_t commands_ = 0, host_clamps_ = 0, host_rejects_ = 0, skipped_control_ = 0;
   double max_limit_excess_rad_ = -std::numeric_limits<double>::infinity();

@@ -1,2 +1,4 @@
 ttsim_test(hw_bridge_fault_matrix_test SOURCES fault_matrix_test.cc LIBS ttsim_hw_bridge)
 target_include_directories(hw_bridge_fault_matrix_test PRIVATE ${PROJECT_SOURCE_DIR})
+ttsim_test(hw_bridge_arm_test SOURCES bridge_arm_test.cc LIBS ttsim_hw_emulator)
+target_include_directories(hw_bridge_arm_test PRIVATE ${PROJECT_SOURCE_DIR})
