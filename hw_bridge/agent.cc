@@ -66,7 +66,9 @@ void WamAgent::endSession(FaultCode why) {
   setMode(AGENT_IDLE, why);
 }
 
-double WamAgent::cmdSuccessRate() const { return ringMean(cmd_ring_, k_ - session_start_tick_); }
+double WamAgent::cmdSuccessRate() const {
+  return mode_ == AGENT_ACTIVE ? ringMean(cmd_ring_, k_ - active_since_tick_ + 1) : 0.0;
+}
 double WamAgent::linkQuality() const { return ringMean(link_ring_, k_ - session_start_tick_); }
 
 Status WamAgent::status() const {
@@ -296,6 +298,8 @@ void WamAgent::acceptCommand(const Datagram& d) {
       return reject(false, FAULT_NONE);
     }
     have_prev_ = false;
+    active_since_tick_ = k_;
+    std::fill(cmd_ring_.begin(), cmd_ring_.end(), 0);
     setMode(AGENT_ACTIVE, FAULT_NONE);
   }
   if (sr.clamp_flags) ++clamp_events_;
@@ -405,8 +409,10 @@ void WamAgent::tick(TimeNs now_ns) {
   bool fresh_cmd = false, fresh_any = false;
   drainDatagrams(fresh_cmd, fresh_any);
   const auto slot = static_cast<std::size_t>(k_ - session_start_tick_);
-  cmd_ring_[slot % cmd_ring_.size()] = fresh_cmd ? 1 : 0;
   link_ring_[slot % link_ring_.size()] = fresh_any ? 1 : 0;
+  if (mode_ == AGENT_ACTIVE) {
+    cmd_ring_[static_cast<std::size_t>(k_ - active_since_tick_) % cmd_ring_.size()] = fresh_cmd ? 1 : 0;
+  }
   computeDesired();
   sendState(now_ns);
   // The plant applies this tick's desired state for one period.

@@ -159,6 +159,7 @@ class WamAgent {
   FaultCode fault_ = FAULT_NONE;
   std::uint32_t session_id_ = 0, session_counter_ = 0;
   std::int64_t session_start_tick_ = 0;
+  std::int64_t active_since_tick_ = 0;     // the cmd success rate counts ACTIVE ticks only
   std::int64_t hold_since_tick_ = 0;        // entering HOLD/ARMED
   bool orphaned_ = false;                    // the control channel closed during the session
   std::int64_t orphan_tick_ = 0;

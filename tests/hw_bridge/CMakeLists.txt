@@ -2,3 +2,11 @@ ttsim_test(hw_bridge_fault_matrix_test SOURCES fault_matrix_test.cc LIBS ttsim_h
 target_include_directories(hw_bridge_fault_matrix_test PRIVATE ${PROJECT_SOURCE_DIR})
 ttsim_test(hw_bridge_arm_test SOURCES bridge_arm_test.cc LIBS ttsim_hw_emulator)
 target_include_directories(hw_bridge_arm_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The slower real-time suite on loopback sockets against the wam_emulator process.
+add_executable(hw_bridge_loopback_test loopback_test.cc)
+target_link_libraries(hw_bridge_loopback_test PRIVATE ttsim_hw_bridge GTest::gtest_main)
+target_include_directories(hw_bridge_loopback_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(hw_bridge_loopback_test PRIVATE TTSIM_WAM_EMULATOR="$<TARGET_FILE:wam_emulator>")
+ttsim_warnings(hw_bridge_loopback_test)
+add_dependencies(hw_bridge_loopback_test wam_emulator)
+gtest_discover_tests(hw_bridge_loopback_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS "realtime;hil")
