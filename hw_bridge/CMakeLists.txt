@@ -19,7 +19,7 @@ add_library(ttsim_hw_bridge STATIC
 target_include_directories(ttsim_hw_bridge PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ttsim_hw_bridge PUBLIC ttsim_hwb_proto ttsim_engine ttsim_arm_params Eigen3::Eigen ZLIB::ZLIB)
 ttsim_warnings(ttsim_hw_bridge)
-target_sources(ttsim_hw_bridge PRIVATE bridge_arm.cc)
+target_sources(ttsim_hw_bridge PRIVATE bridge_arm.cc scenario_bridge.cc)
 target_link_libraries(ttsim_hw_bridge PUBLIC ttsim_arm)
 
 add_library(ttsim_hw_emulator STATIC emulator_plant.cc)

@@ -224,7 +224,9 @@ struct SocketSession {
 
 LinkFactory socketLinkFactory(const std::string& agent_host, std::uint16_t control_port,
                               const std::string& bind_host, HostConfig host_config,
-                              HilSessionStats* stats) {
+                              HilSessionStats* stats, const Limits* tighten) {
+  const bool do_tighten = tighten != nullptr;
+  const Limits limits = tighten ? *tighten : Limits();
   return [=]() -> std::unique_ptr<RobotLink> {
     auto keep = std::make_shared<SocketSession>();
     auto open = [=]() {
@@ -233,6 +235,7 @@ LinkFactory socketLinkFactory(const std::string& agent_host, std::uint16_t contr
       auto session = std::make_unique<HostSession>(keep->clock, std::move(tcp), *keep->udp, host_config);
       const HelloReply h = session->hello(keep->udp->localPort());
       keep->udp->connectTo(agent_host, static_cast<std::uint16_t>(h.udp_port()));
+      if (do_tighten) session->setLimits(limits);
       return session;
     };
     // The link owns `keep` through the lambda it stores.

@@ -90,9 +90,10 @@ class LiveLink final : public RobotLink {
 };
 
 /// Sockets to a wam_emulator (or the WAM's agent) at host:control_port.
+/// After each HELLO, `tighten` (if given) is sent as SET_LIMITS.
 LinkFactory socketLinkFactory(const std::string& agent_host, std::uint16_t control_port,
                               const std::string& bind_host, HostConfig host_config,
-                              HilSessionStats* stats);
+                              HilSessionStats* stats, const Limits* tighten = nullptr);
 
 struct BridgeArmConfig {
   proto::ArmParams params;
