@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# A paced hardware-in-the-loop session against wam_emulator on loopback (issue 8):
+#   1. start build/bin/wam_emulator (Simbody WAM at 500 Hz) on an ephemeral port,
+#   2. ttsim run SCENARIO (its arm.bridge reads the port file), paced by the robot's ticks,
+#   3. print the cycle statistics (OUT/hil_stats.json) and the emulator's report,
+#   4. ttsim replay OUT/log.ttlog: the session replays offline, bit for bit.
+# Usage: scripts/hil_session.sh [SCENARIO] [OUT] [extra wam_emulator flags...]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+bin="${TTSIM_BIN:-$root/build/bin}"
+scenario="${1:-$root/scenarios/hil/emulator_60s.pbtxt}"
+out="${2:-$root/out/hil_session}"
+shift $(( $# > 2 ? 2 : $# )) || true
+port_file="/tmp/ttsim_wam_emulator.port"   # arm.bridge.control_port_file of scenarios/hil/*
+rm -f "$port_file"
+mkdir -p "$out"
+"$bin/wam_emulator" --plant simbody --port-file "$port_file" "$@" >"$out/wam_emulator.txt" 2>&1 &
+emu=$!
+trap 'kill "$emu" 2>/dev/null || true' EXIT
+for _ in $(seq 100); do [ -s "$port_file" ] && break; sleep 0.05; done
+[ -s "$port_file" ] || { echo "wam_emulator did not start:"; cat "$out/wam_emulator.txt"; exit 1; }
+rc=0
+"$bin/ttsim" run "$scenario" --out "$out" || rc=$?
+kill -TERM "$emu"; wait "$emu" || true
+trap - EXIT
+echo "--- wam_emulator"; cat "$out/wam_emulator.txt"
+[ "$rc" = 0 ] || exit "$rc"
+echo "--- replay"
+"$bin/ttsim" replay "$out/log.ttlog"
