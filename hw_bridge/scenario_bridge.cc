@@ -1,5 +1,6 @@
 #include "hw_bridge/scenario_bridge.h"
 
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -28,11 +29,15 @@ JointLimits limitsFrom(const proto::HwBridgeConfig& c, const proto::ArmParams& p
 }
 
 std::uint16_t controlPortFrom(const proto::HwBridgeConfig& c) {
-  if (!c.has_control_port_file()) return static_cast<std::uint16_t>(c.control_port());
-  std::ifstream f(c.control_port_file());
+  // TTSIM_HWB_PORT_FILE overrides the file (parallel sessions, tests). It only says where to
+  // connect; a replay never connects, so nothing recorded depends on it.
+  const char* env = std::getenv("TTSIM_HWB_PORT_FILE");
+  const std::string file = env && *env ? std::string(env) : c.control_port_file();
+  if (file.empty()) return static_cast<std::uint16_t>(c.control_port());
+  std::ifstream f(file);
   unsigned port = 0;
   if (!(f >> port) || port == 0 || port > 65535) {
-    throw std::runtime_error("arm.bridge.control_port_file = \"" + c.control_port_file() +
+    throw std::runtime_error("arm.bridge.control_port_file = \"" + file +
                              "\": expected a file starting with the agent's TCP port "
                              "(wam_emulator --port-file writes one)");
   }

@@ -11,16 +11,21 @@ bin="${TTSIM_BIN:-$root/build/bin}"
 scenario="${1:-$root/scenarios/hil/emulator_60s.pbtxt}"
 out="${2:-$root/out/hil_session}"
 shift $(( $# > 2 ? 2 : $# )) || true
-port_file="/tmp/ttsim_wam_emulator.port"   # arm.bridge.control_port_file of scenarios/hil/*
+port_file="${TTSIM_HWB_PORT_FILE:-$(mktemp -u /tmp/ttsim_wam_emulator.XXXXXX)}"
+export TTSIM_HWB_PORT_FILE="$port_file"   # read by arm.bridge instead of its control_port_file
 rm -f "$port_file"
 mkdir -p "$out"
-"$bin/wam_emulator" --plant simbody --port-file "$port_file" "$@" >"$out/wam_emulator.txt" 2>&1 &
+# Real-time priority where allowed (both loops are paced; a loaded machine otherwise
+# preempts them for milliseconds): SCHED_FIFO 80, as a WAM control loop would run.
+rt=()
+if chrt -f 80 true 2>/dev/null; then rt=(chrt -f 80); fi
+"${rt[@]}" "$bin/wam_emulator" --plant simbody --port-file "$port_file" "$@" >"$out/wam_emulator.txt" 2>&1 &
 emu=$!
 trap 'kill "$emu" 2>/dev/null || true' EXIT
 for _ in $(seq 100); do [ -s "$port_file" ] && break; sleep 0.05; done
 [ -s "$port_file" ] || { echo "wam_emulator did not start:"; cat "$out/wam_emulator.txt"; exit 1; }
 rc=0
-"$bin/ttsim" run "$scenario" --out "$out" || rc=$?
+"${rt[@]}" "$bin/ttsim" run "$scenario" --out "$out" || rc=$?
 kill -TERM "$emu"; wait "$emu" || true
 trap - EXIT
 echo "--- wam_emulator"; cat "$out/wam_emulator.txt"

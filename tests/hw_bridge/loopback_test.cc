@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <regex>
@@ -70,18 +71,21 @@ struct Emulator {
   std::uint16_t control_port = 0, udp_port = 0;
 };
 
+// Even trials stroke out, odd trials back (each starts where the last one ended).
 class Commander final : public Component {
  public:
-  Commander(arm::ArmInterface* arm, std::shared_ptr<const arm::JointTrajectory> traj)
-      : Component("commander"), arm_(arm), traj_(std::move(traj)) {}
+  Commander(arm::ArmInterface* arm, std::shared_ptr<const arm::JointTrajectory> out,
+            std::shared_ptr<const arm::JointTrajectory> back)
+      : Component("commander"), arm_(arm), out_(std::move(out)), back_(std::move(back)) {}
   void onTrialStart(EngineContext& ctx) override {
+    auto t = (ctx.trial() % 2 == 0 || !back_) ? out_ : back_;
     ctx.scheduleAt(20'000'000, Phase::kDecide,
-                   [this](EngineContext&) { arm_->commandTrajectory(traj_, std::nan("")); });
+                   [this, t](EngineContext&) { arm_->commandTrajectory(t, std::nan("")); });
   }
 
  private:
   arm::ArmInterface* arm_;
-  std::shared_ptr<const arm::JointTrajectory> traj_;
+  std::shared_ptr<const arm::JointTrajectory> out_, back_;
 };
 
 BridgeArmConfig bridgeConfig() {
@@ -92,13 +96,14 @@ BridgeArmConfig bridgeConfig() {
 }
 
 std::unique_ptr<Simulation> makeSim(LinkFactory f, std::shared_ptr<HilSessionStats> stats,
-                                    std::shared_ptr<const arm::JointTrajectory> traj) {
+                                    std::shared_ptr<const arm::JointTrajectory> traj,
+                                    std::shared_ptr<const arm::JointTrajectory> back = nullptr) {
   SimulationConfig sc;
   sc.seed = 9;
   sc.trial_timeout_ns = 500'000'000;
   auto sim = std::make_unique<Simulation>(sc);
   auto& b = sim->add(std::make_unique<BridgeArm>("arm", bridgeConfig(), std::move(f), stats));
-  sim->add(std::make_unique<Commander>(&b, std::move(traj)));
+  sim->add(std::make_unique<Commander>(&b, std::move(traj), std::move(back)));
   sim->assemble();
   return sim;
 }
@@ -111,26 +116,45 @@ TEST(Loopback, PacedSessionAgainstTheSimbodyEmulatorReplaysBitForBit) {
   q1[3] -= 0.3;
   auto traj = std::make_shared<arm::QuinticTrajectory>(0.02, 0.3, restQ(), q1);
   auto back = std::make_shared<arm::QuinticTrajectory>(0.02, 0.3, q1, restQ());
+  // One 0.5 s trial in ctest; TTSIM_HIL_SESSION_S=60 makes it a 60 s session (120 trials).
+  const char* env = std::getenv("TTSIM_HIL_SESSION_S");
+  const int trials = env ? std::max(1, static_cast<int>(std::atof(env) / 0.5)) : 1;
   std::vector<proto::TrialRecord> recs;
+  std::uint64_t samples = 0, skipped_before = 0;
   {
     auto sim = makeSim(socketLinkFactory("127.0.0.1", emu.control_port, "127.0.0.1", {}, stats.get()),
-                       stats, traj);
-    recs.emplace_back();
-    sim->runTrial(0, recs.back());
+                       stats, traj, back);
+    for (int i = 0; i < trials; ++i) {
+      recs.emplace_back();
+      skipped_before = stats->skipped_ticks;
+      samples = stats->samples;
+      sim->runTrial(static_cast<std::uint32_t>(i), recs.back());
+    }
   }
-  std::printf("%s", stats->str().c_str());
+  std::printf("%d trial(s) of 0.5 s\n%s", trials, stats->str().c_str());
   ASSERT_EQ(stats->link_faults, 0u) << stats->str();
-  const auto& h = recs[0].hil();
+  double max_excess = -1.0;
+  for (const auto& r : recs) {
+    for (const auto& m : r.metric()) {
+      if (m.name() == "arm.max_joint_limit_excess_rad") max_excess = std::max(max_excess, m.value());
+    }
+  }
+  std::printf("largest joint-limit excess over the session: %.4f rad (negative: inside)\n", max_excess);
+  EXPECT_LT(max_excess, 0.0);
+  const auto& h = recs.back().hil();
   EXPECT_GT(h.tick_size(), 200);
   // Every engine tick is a robot sample or a skipped one: the robot clocked the trial.
   EXPECT_EQ(static_cast<std::uint64_t>(h.tick(h.tick_size() - 1)) + 1,
-            static_cast<std::uint64_t>(h.tick_size()) + stats->skipped_ticks);
-  // Replay without the emulator: same digest.
-  auto replay = makeSim(nullptr, nullptr, traj);
-  for (const auto& c : replay->components()) c->prepareReplay(recs[0]);
-  proto::TrialRecord again;
-  replay->runTrial(0, again);
-  EXPECT_EQ(again.digest(), recs[0].digest());
+            static_cast<std::uint64_t>(h.tick_size()) + (stats->skipped_ticks - skipped_before));
+  (void)samples;
+  // Replay without the emulator: same digests, trial after trial.
+  auto replay = makeSim(nullptr, nullptr, traj, back);
+  for (const auto& rec : recs) {
+    for (const auto& c : replay->components()) c->prepareReplay(rec);
+    proto::TrialRecord again;
+    replay->runTrial(rec.index(), again);
+    ASSERT_EQ(again.digest(), rec.digest()) << "trial " << rec.index();
+  }
   const std::string out = emu.stop();
   EXPECT_NE(out.find("AGENT_CONNECTED -> AGENT_ARMED"), std::string::npos) << out;
 }
