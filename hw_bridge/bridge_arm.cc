@@ -118,6 +118,7 @@ std::string HilSessionStats::str() const {
      << "  agent cmd success rate (min over samples) " << min_cmd_success_rate << "\n"
      << "  host drops: stale " << host.drops.stale() << ", corrupt " << host.drops.corrupt()
      << ", bad session " << host.drops.bad_session() << ", degraded " << host.degraded << "\n";
+  for (const auto& t : stop_texts) os << "  stop: " << t << "\n";
   return os.str();
 }
 
@@ -398,7 +399,13 @@ void BridgeArm::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   ctx.reportMetric("hil_skipped_control_ticks", static_cast<double>(skipped_control_));
   ctx.reportMetric("hil_link_fault", link_dead_ ? 1.0 : 0.0);
   ctx.reportMetric("max_joint_limit_excess_rad", max_limit_excess_rad_);
-  if (stats_ && !stops_.empty() && !replay_) ++stats_->episode_stops;
+  if (stats_ && !stops_.empty() && !replay_) {
+    ++stats_->episode_stops;
+    if (stats_->stop_texts.size() < 10) {
+      stats_->stop_texts.push_back("trial " + std::to_string(ctx.trial()) + " t = " +
+                                   std::to_string(stops_.front().t_s) + " s: " + stops_.front().text);
+    }
+  }
   // Between trials the arm holds explicitly; the next trial resumes.
   if (!replay_ && live_ && !link_dead_) {
     auto* l = static_cast<LiveLink*>(live_.get());

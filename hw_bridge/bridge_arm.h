@@ -49,6 +49,7 @@ struct HilSessionStats {
   std::uint64_t sessions = 0;
   double min_cmd_success_rate = 1.0;
   HostCounters host;
+  std::vector<std::string> stop_texts;  ///< the first 10 episode stops, for the report
   std::string str() const;   ///< one human-readable block
   std::string json() const;  ///< the same as a JSON object
 };

@@ -167,7 +167,12 @@ bool HostSession::drain() {
     s.applied_cmd_age_ticks = st_msg.applied_cmd_age_ticks();
     s.recv_ns = now;
     s.send_ns = d.header().send_time_ns();
-    if (d.header().echo_time_ns() > 0) s.rtt_ns = now - d.header().echo_time_ns();
+    // A round trip only when this STATE echoes a host datagram not echoed before (while the
+    // host is silent the agent keeps echoing the last one).
+    if (d.header().echo_time_ns() > 0 && d.header().echo_time_ns() != last_echo_ns_) {
+      s.rtt_ns = now - d.header().echo_time_ns();
+    }
+    last_echo_ns_ = d.header().echo_time_ns();
     if (have_state_ && s.tick > last_.tick + 1) {
       const auto gap = static_cast<std::uint64_t>(s.tick - last_.tick - 1);
       counters_.gaps += gap;

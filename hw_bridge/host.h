@@ -115,6 +115,7 @@ class HostSession {
   std::uint64_t last_seq_ = 0;
   TimeNs last_state_send_ns_ = 0;
   TimeNs last_state_recv_ns_ = 0;
+  TimeNs last_echo_ns_ = 0;
   bool faulted_ = false;
   std::string fault_text_;
   bool have_offset_ = false;

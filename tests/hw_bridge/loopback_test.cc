@@ -33,7 +33,7 @@ struct Emulator {
     port_file = ::testing::TempDir() + "hwb_ports_" + tag + "_" + std::to_string(::getpid());
     out_file = port_file + ".out";
     std::remove(port_file.c_str());
-    std::vector<std::string> args = {TTSIM_WAM_EMULATOR, "--port-file", port_file, "--duration-s", "30"};
+    std::vector<std::string> args = {TTSIM_WAM_EMULATOR, "--port-file", port_file, "--duration-s", "3600"};
     args.insert(args.end(), extra.begin(), extra.end());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
