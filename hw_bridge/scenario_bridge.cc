@@ -24,7 +24,11 @@ JointLimits limitsFrom(const proto::HwBridgeConfig& c, const proto::ArmParams& p
   *r.mutable_qd_max_radps() = c.qd_max_radps();
   *r.mutable_tau_max_nm() = c.tau_max_nm();
   std::string err;
-  if (!l.tighten(r, err)) throw std::invalid_argument("arm.bridge." + err);
+  if (!l.tighten(r, err)) {
+    // tighten() names fields as "limits.<field>"; here they are arm.bridge.<field>.
+    if (err.rfind("limits.", 0) == 0) err.erase(0, 7);
+    throw std::invalid_argument("arm.bridge." + err);
+  }
   return l;
 }
 

@@ -5,6 +5,9 @@
 // proxy on each direction of its UDP socket.
 //
 // Exit codes: 0 success, 1 failure at run time, 2 bad flags.
+#include <sched.h>
+#include <sys/mman.h>
+
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
   double duration_s = 0.0, hold_after_ms = 20.0, idle_after_ms = 500.0, start_guard_ms = 250.0;
   std::uint64_t seed = 1;
   bool quiet = false;
+  int rt_priority = 0;
   app.add_option("--bind", bind, "IPv4 address to listen on")->capture_default_str();
   app.add_option("--control-port", control_port, "TCP control port (0: ephemeral)")->capture_default_str();
   app.add_option("--udp-port", udp_port, "UDP cyclic port (0: ephemeral)")->capture_default_str();
@@ -56,6 +60,9 @@ int main(int argc, char** argv) {
   app.add_option("--impair-out", impair_out, "fault proxy on sent datagrams");
   app.add_option("--seed", seed, "seed of the fault proxies and session ids")->capture_default_str();
   app.add_flag("--quiet", quiet, "no report at exit");
+  app.add_option("--rt-priority", rt_priority,
+                 "run the loop SCHED_FIFO at this priority with memory locked (0: normal)")
+      ->check(CLI::Range(0, 99));
   app.footer("Exit codes: 0 success, 1 run failed, 2 bad flags.");
   try {
     app.parse(argc, argv);
@@ -99,6 +106,15 @@ int main(int argc, char** argv) {
       plant = std::make_unique<SimbodyPlant>(rest);
     }
 
+    if (rt_priority > 0) {
+      // As a WAM control loop runs: real-time FIFO, no page faults in the loop.
+      sched_param sp{};
+      sp.sched_priority = rt_priority;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0 || mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+        std::fprintf(stderr, "wam_emulator: --rt-priority %d: not permitted here; running normally\n",
+                     rt_priority);
+      }
+    }
     MonotonicClock clock;
     UdpPort udp(bind, udp_port);
     TcpListener listener(bind, control_port);

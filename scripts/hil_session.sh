@@ -19,7 +19,7 @@ mkdir -p "$out"
 # preempts them for milliseconds): SCHED_FIFO 80, as a WAM control loop would run.
 rt=()
 if chrt -f 80 true 2>/dev/null; then rt=(chrt -f 80); fi
-"${rt[@]}" "$bin/wam_emulator" --plant simbody --port-file "$port_file" "$@" >"$out/wam_emulator.txt" 2>&1 &
+"$bin/wam_emulator" --plant simbody --rt-priority 80 --port-file "$port_file" "$@" >"$out/wam_emulator.txt" 2>&1 &
 emu=$!
 trap 'kill "$emu" 2>/dev/null || true' EXIT
 for _ in $(seq 100); do [ -s "$port_file" ] && break; sleep 0.05; done

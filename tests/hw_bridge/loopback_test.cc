@@ -71,7 +71,9 @@ struct Emulator {
   std::uint16_t control_port = 0, udp_port = 0;
 };
 
-// Even trials stroke out, odd trials back (each starts where the last one ended).
+// Even trials stroke to the end posture of `out`, odd trials to that of `back`, each planned
+// from the posture the arm reports (as a planner would): a trial cut short by a HOLD does not
+// leave the next stroke starting somewhere else.
 class Commander final : public Component {
  public:
   Commander(arm::ArmInterface* arm, std::shared_ptr<const arm::JointTrajectory> out,
@@ -79,8 +81,14 @@ class Commander final : public Component {
       : Component("commander"), arm_(arm), out_(std::move(out)), back_(std::move(back)) {}
   void onTrialStart(EngineContext& ctx) override {
     auto t = (ctx.trial() % 2 == 0 || !back_) ? out_ : back_;
-    ctx.scheduleAt(20'000'000, Phase::kDecide,
-                   [this, t](EngineContext&) { arm_->commandTrajectory(t, std::nan("")); });
+    ctx.scheduleAt(20'000'000, Phase::kDecide, [this, t](EngineContext& c) {
+      Vector7d q1, qd, qdd;
+      t->evaluate(t->endTime_s(), q1, qd, qdd);
+      arm_->commandTrajectory(std::make_shared<arm::QuinticTrajectory>(
+                                  c.nowSeconds(), t->endTime_s() - t->startTime_s(),
+                                  arm_->state().q_rad, q1),
+                              std::nan(""));
+    });
   }
 
  private:
