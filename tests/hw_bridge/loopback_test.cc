@@ -149,6 +149,15 @@ TEST(Loopback, PacedSessionAgainstTheSimbodyEmulatorReplaysBitForBit) {
   }
   std::printf("largest joint-limit excess over the session: %.4f rad (negative: inside)\n", max_excess);
   EXPECT_LT(max_excess, 0.0);
+  if (env) {
+    // The bound stated for a long session on this machine (README): STATE arrival jitter p99
+    // within one period, its max below the host's 50 ms fault threshold, no host deadline
+    // missed (each CMD sent within a period of its STATE), no episode stopped by the robot.
+    EXPECT_LE(stats->arrival_jitter.quantile(0.99), 2'000'000);
+    EXPECT_LT(stats->arrival_jitter.max(), 50'000'000);
+    EXPECT_EQ(stats->missed_deadlines, 0u);
+    EXPECT_EQ(stats->episode_stops, 0u) << stats->str();
+  }
   const auto& h = recs.back().hil();
   EXPECT_GT(h.tick_size(), 200);
   // Every engine tick is a robot sample or a skipped one: the robot clocked the trial.
