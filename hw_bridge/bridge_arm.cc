@@ -154,16 +154,28 @@ LiveLink::LiveLink(std::function<std::unique_ptr<HostSession>()> open, HilSessio
     : open_(std::move(open)), stats_(stats) {}
 
 RobotSample LiveLink::begin() {
-  const AgentMode m = session_ ? session_->last().mode : AGENT_IDLE;
-  if (!session_ || session_->faulted() || m == AGENT_IDLE || m == AGENT_FAULT) {
+  auto fresh = [this] {
     session_.reset();
     session_ = open_();
     if (stats_) ++stats_->sessions;
     session_->arm();
-  } else if (m == AGENT_HOLD) {
-    session_->resume();
-  } else if (m == AGENT_CONNECTED) {
-    session_->arm();
+  };
+  if (!session_ || session_->faulted()) {
+    fresh();
+  } else {
+    // Ask rather than trust the last STATE: between trials the agent may have gone IDLE.
+    try {
+      const AgentMode m = session_->status().mode();
+      if (m == AGENT_HOLD) {
+        session_->resume();
+      } else if (m == AGENT_CONNECTED) {
+        session_->arm();
+      } else if (m != AGENT_ARMED && m != AGENT_ACTIVE) {
+        fresh();
+      }
+    } catch (const HostError&) {
+      fresh();  // the old session is gone: one new HELLO (its errors propagate)
+    }
   }
   RobotSample s;
   if (session_->waitState(session_->last().tick + 1, s) != WaitResult::kSample) {

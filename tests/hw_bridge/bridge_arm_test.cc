@@ -3,9 +3,13 @@
 // trial replays bit for bit from its samples alone (no robot, no network).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 
+#include "engine/scenario.h"
 #include "engine/simulation.h"
+#include "engine/study.h"
 #include "hw_bridge/bridge_arm.h"
 #include "hw_bridge/emulator_plant.h"
 #include "models/arm/trajectory.h"
@@ -167,6 +171,18 @@ TEST(BridgeArm, ConsecutiveTrialsHoldBetweenAndResume) {
   EXPECT_EQ(r1.hil().tick_size(), 151);
 }
 
+TEST(BridgeArm, AnAgentIdleBetweenTrialsGetsANewSession) {
+  Rig rig;
+  Engine e(rigFactory(rig, nullptr), nullptr, 0.0, 100'000'000);
+  const auto r0 = e.run(0);
+  rig.silent(600'000'000);  // the study pauses; the agent's HOLD expires into IDLE
+  EXPECT_EQ(rig.agent.mode(), AGENT_IDLE);
+  const auto r1 = e.run(1);
+  EXPECT_TRUE(r1.arm_stop().empty());
+  EXPECT_NE(r1.hil().session_id(), r0.hil().session_id());
+  EXPECT_EQ(r1.hil().tick_size(), 51);
+}
+
 TEST(BridgeArm, AgentHoldEndsTheEpisodeAndTheTrialReplays) {
   Rig rig;
   auto traj = stroke(0.02, 0.3, 0.3);
@@ -233,6 +249,45 @@ TEST(BridgeArm, SimbodyPlantClosesTheLoopThroughPhysicsAndReplays) {
   EXPECT_LT((q_end - target).norm(), 0.1 * (restQ() - target).norm());
   EXPECT_TRUE(rec.arm_stop().empty());
   EXPECT_EQ(replay(rec, traj, 0.02).digest(), rec.digest());
+}
+
+// The study path: runStudy writes the robot samples into log.ttlog with every trial, and
+// replayLog (what `ttsim replay` runs) hands them back to the bridge: identical, no robot.
+TEST(BridgeArm, StudyLogReplaysWithoutTheRobot) {
+  Rig rig;
+  Vector7d q1 = restQ();
+  q1[0] += 0.2;
+  auto out = std::make_shared<arm::QuinticTrajectory>(0.02, 0.1, restQ(), q1);
+  int live_links = 0;
+  auto builder = [&](bool live) -> SimulationBuilder {
+    return [&, live](Simulation& sim, const LoadedScenario&) {
+      LinkFactory f = live ? rigFactory(rig, nullptr) : LinkFactory();
+      if (live) ++live_links;
+      auto& b = sim.add(std::make_unique<BridgeArm>("arm", bridgeConfig(), f, nullptr));
+      // Strokes planned from the posture the arm reports, out on even trials, back on odd.
+      sim.add(std::make_unique<Commander>(&b, nullptr, 0.0));
+      auto* c = static_cast<Commander*>(sim.components().back().get());
+      c->hooks.push_back({20'000'000, [&b, q1] {
+        const Vector7d q0 = b.state().q_rad;
+        const Vector7d target = (q0 - restQ()).norm() < 0.1 ? q1 : restQ();
+        b.commandTrajectory(std::make_shared<arm::QuinticTrajectory>(0.02, 0.1, q0, target));
+      }});
+    };
+  };
+  const LoadedScenario sc = loadScenarioText(
+      "schema_version: 1\nname: \"bridge study\"\nengine { trial_timeout_s: 0.2 }\n"
+      "study { phase { name: \"hil\" trials: 4 } }\n",
+      "bridge_study.pbtxt");
+  StudyOptions opt;
+  opt.seed = 3;
+  opt.out_dir = ::testing::TempDir() + "hwb_study_" + std::to_string(::getpid());
+  const StudyResult r = runStudy(sc, builder(true), opt);
+  EXPECT_EQ(r.summary.trials(), 4u);
+  const ReplayResult rep = replayLog(opt.out_dir + "/log.ttlog", builder(false), {});
+  EXPECT_TRUE(rep.identical) << rep.message;
+  EXPECT_EQ(rep.trials_compared, 4u);
+  EXPECT_EQ(live_links, 1);
+  (void)out;
 }
 
 TEST(BridgeArm, ReplayRefusesATrialWithoutSamples) {
