@@ -9,6 +9,6 @@ target_include_directories(hw_bridge_loopback_test PRIVATE ${PROJECT_SOURCE_DIR}
 target_compile_definitions(hw_bridge_loopback_test PRIVATE TTSIM_WAM_EMULATOR="$<TARGET_FILE:wam_emulator>")
 ttsim_warnings(hw_bridge_loopback_test)
 add_dependencies(hw_bridge_loopback_test wam_emulator)
-gtest_discover_tests(hw_bridge_loopback_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS "realtime;hil")
+gtest_discover_tests(hw_bridge_loopback_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS realtime)
 ttsim_test(hw_bridge_protocol_test SOURCES protocol_test.cc LIBS ttsim_hw_bridge)
 target_include_directories(hw_bridge_protocol_test PRIVATE ${PROJECT_SOURCE_DIR})
