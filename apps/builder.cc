@@ -1,17 +1,50 @@
 #include "apps/builder.h"
 
 #include "engine/files.h"
+#include "hw_bridge/scenario_bridge.h"
+#include "models/arm/arm_params.h"
 #include "models/world/world.h"
 #include "plugins/builtin/builtin.h"
 
 namespace ttsim::app {
 
-SimulationBuilder simulationBuilder() {
-  return [](Simulation& sim, const LoadedScenario& sc) {
-    models::addWorld(sim, sc);
+SimulationBuilder simulationBuilder(std::shared_ptr<hwb::HilSessionStats> hil) {
+  return [hil](Simulation& sim, const LoadedScenario& sc) {
+    // What the world lends to plugins. Plugins keep the objects they look up (owned by the
+    // Simulation), not this directory, so it may end with the builder.
+    Services services;
+    models::ArmBinding arm;
+    if (sc.scenario.has_arm()) {
+      switch (sc.scenario.arm().backend()) {
+        case proto::ArmSection::BACKEND_UNSPECIFIED:
+        case proto::ArmSection::SIMULATED:
+          arm = models::simulatedArm(sc);
+          break;
+        case proto::ArmSection::HW_BRIDGE: {
+          // The real arm (or wam_emulator) behind the bridge; nothing else changes.
+          std::unique_ptr<hwb::BridgeArm> bridge;
+          try {
+            bridge = hwb::makeBridgeArm("arm", sc.scenario.arm().bridge(), arm::wam7wParams(), hil);
+          } catch (const std::invalid_argument& e) {
+            throw ScenarioError({{sc.path, 0, 0, e.what()}});
+          }
+          arm.arm = bridge.get();
+          arm.model = std::move(bridge);
+          break;
+        }
+        default:
+          throw ScenarioError({{sc.path, 0, 0,
+                                "arm.backend = " +
+                                    proto::ArmSection::Backend_Name(sc.scenario.arm().backend()) +
+                                    ": expected SIMULATED or HW_BRIDGE"}});
+      }
+    }
+    models::addWorld(sim, sc, std::move(arm), services);
     const auto& registry = plugins::builtinRegistry();
     for (const auto& spec : sc.scenario.plugin()) {
-      sim.add(registry.create({spec, sc.scenario, dirOf(sc.path)}));
+      PluginArgs args{spec, sc.scenario, dirOf(sc.path)};
+      args.services = &services;
+      sim.add(registry.create(args));
     }
   };
 }

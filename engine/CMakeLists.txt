@@ -3,11 +3,15 @@
 
 set(TTSIM_PROTOS proto/scenario.proto proto/messages.proto proto/log.proto)
 # Schemas of later modules (ball, arm, primitives, ...) join the same library as they land.
-foreach(p sweep ball arm primitives estimation)
+foreach(p sweep ball arm primitives estimation player)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${p}.proto)
     list(APPEND TTSIM_PROTOS proto/${p}.proto)
   endif()
 endforeach()
+# Learning agents' snapshot state (issue 7); separate so the list above can grow without conflict.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/learning.proto)
+  list(APPEND TTSIM_PROTOS proto/learning.proto)
+endif()
 add_library(ttsim_proto STATIC ${TTSIM_PROTOS})
 target_link_libraries(ttsim_proto PUBLIC protobuf::libprotobuf)
 target_include_directories(ttsim_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})

@@ -635,12 +635,13 @@ arm::RacketState BridgeArm::racketState(const Vector7d& q, const Vector7d& qd) c
   r.p_W_m = X[7] * p_7R_;
   r.n_W = X[7].linear() * n_7R_;
   // Geometric Jacobian: joint i turns about z of DH frame i-1 through its origin.
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  r.v_W_mps.setZero();
+  r.w_W_radps.setZero();
   for (int i = 0; i < kDof; ++i) {
     const Eigen::Vector3d z = X[i].linear().col(2);
-    v += z.cross(r.p_W_m - X[i].translation()) * qd[i];
+    r.v_W_mps += qd[i] * z.cross(r.p_W_m - X[i].translation());
+    r.w_W_radps += qd[i] * z;
   }
-  r.v_W_mps = v;
   return r;
 }
 

@@ -12,3 +12,7 @@ add_dependencies(hw_bridge_loopback_test wam_emulator)
 gtest_discover_tests(hw_bridge_loopback_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS realtime)
 ttsim_test(hw_bridge_protocol_test SOURCES protocol_test.cc LIBS ttsim_hw_bridge)
 target_include_directories(hw_bridge_protocol_test PRIVATE ${PROJECT_SOURCE_DIR})
+# A short paced session through the CLI (wam_emulator + ttsim run + ttsim replay).
+add_test(NAME hw_bridge_cli_session
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil_session_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(hw_bridge_cli_session PROPERTIES TIMEOUT 120 LABELS realtime)

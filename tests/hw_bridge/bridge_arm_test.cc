@@ -312,6 +312,7 @@ TEST(BridgeArm, RacketFromTheDhChainMatchesSimbody) {
     EXPECT_LT((a.p_W_m - b.p_W_m).norm(), 1e-9);
     EXPECT_LT((a.n_W - b.n_W).norm(), 1e-9);
     EXPECT_LT((a.v_W_mps - b.v_W_mps).norm(), 1e-9);
+    EXPECT_LT((a.w_W_radps - b.w_W_radps).norm(), 1e-9);
   }
 }
 
