@@ -211,6 +211,13 @@ WaitResult HostSession::waitState(std::int64_t min_tick, RobotSample& out) {
     const TimeNs now = clock_.now();
     const TimeNs silent = now - last_state_recv_ns_;
     if (silent >= config_.fault_after_ns) {
+      // The host itself may have been descheduled since the drain above: look once more
+      // before calling the robot silent.
+      if (drain() && last_.tick >= min_tick) {
+        out = last_;
+        return WaitResult::kSample;
+      }
+      if (have_state_ && clock_.now() - last_state_recv_ns_ < config_.fault_after_ns) continue;
       fault("no STATE for " + std::to_string(silent / 1'000'000) + " ms");
       return WaitResult::kFault;
     }
