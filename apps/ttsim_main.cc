@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "apps/builder.h"
+#include "engine/files.h"
+#include "hw_bridge/bridge_arm.h"
 #include "apps/primitive_run.h"
 #include "apps/report.h"
 #include "engine/plugin_registry.h"
@@ -99,9 +101,18 @@ int cmdRun(const RunArgs& a) {
   return kExitOk;
 }
 
+// A hardware session's cycle statistics (wall clock; never in a digest): printed, and
+// written to OUT/hil_stats.json.
+void printHil(const hwb::HilSessionStats& hil, const std::string& out_dir) {
+  if (hil.samples == 0 && hil.sessions == 0) return;
+  std::fputs(hil.str().c_str(), stdout);
+  if (!out_dir.empty()) writeFileAtomic(out_dir + "/hil_stats.json", hil.json());
+}
+
 int cmdRunStudy(const RunArgs& a) {
   const bool tty = !a.quiet && ::isatty(STDOUT_FILENO);
-  const auto build = app::simulationBuilder();
+  auto hil = std::make_shared<hwb::HilSessionStats>();
+  const auto build = app::simulationBuilder(hil);
   if (!a.resume.empty()) {
     ProgressBar bar(stdout, tty, "resume");
     StudyOptions opt;
@@ -134,6 +145,7 @@ int cmdRunStudy(const RunArgs& a) {
     const auto r = runStudy(scs[0], build, opt);
     bar.finish();
     printSummary(r.summary, a.out);
+    printHil(*hil, a.out);
     return kExitOk;
   }
 

@@ -4,6 +4,7 @@
 #include <google/protobuf/text_format.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -367,6 +368,58 @@ void validate(const proto::Scenario& s, const Checker& root, const ValidationEnv
     }
     for (int j = 0; j < q.size(); ++j) {
       if (!std::isfinite(q.Get(j))) ac.fail("initial_q_rad", Checker::fmt(q.Get(j)), "a finite angle in rad", j);
+    }
+  }
+
+  // arm.bridge (hw_bridge/PROTOCOL.md): where the agent listens, the link's timeouts, and
+  // limits that may only tighten the arm's.
+  if (s.arm().backend() == proto::ArmSection::HW_BRIDGE) {
+    const Checker ac = root.child("arm");
+    if (!s.arm().has_bridge()) {
+      ac.fail("bridge", "", "a bridge { ... } section (agent address and control port) for backend HW_BRIDGE");
+    } else {
+      const Checker bc = ac.child("bridge");
+      const auto& b = s.arm().bridge();
+      auto ipv4 = [&](const char* field, const std::string& v) {
+        int a[4], n = 0;
+        char tail = 0;
+        const bool ok = std::sscanf(v.c_str(), "%d.%d.%d.%d%n%c", &a[0], &a[1], &a[2], &a[3], &n, &tail) == 4 &&
+                        n == static_cast<int>(v.size()) && a[0] >= 0 && a[0] < 256 && a[1] >= 0 &&
+                        a[1] < 256 && a[2] >= 0 && a[2] < 256 && a[3] >= 0 && a[3] < 256;
+        if (!ok) bc.fail(field, "\"" + v + "\"", "an IPv4 address such as \"127.0.0.1\"");
+      };
+      if (b.has_agent_host()) ipv4("agent_host", b.agent_host());
+      if (b.has_bind_host()) ipv4("bind_host", b.bind_host());
+      if (!b.has_control_port() && !b.has_control_port_file()) {
+        bc.fail("control_port", "", "the agent's TCP control port, or control_port_file");
+      }
+      if (b.has_control_port()) bc.range("control_port", 1, 65535, false, false, "a TCP port");
+      if (b.has_control_port_file() && b.control_port_file().empty()) {
+        bc.fail("control_port_file", "\"\"", "a file path");
+      }
+      if (b.has_degraded_after_s()) bc.range("degraded_after_s", 0.002, 1.0, false, false, "a time in s");
+      if (b.has_fault_after_s()) bc.range("fault_after_s", 0.004, 10.0, false, false, "a time in s");
+      if (b.has_degraded_after_s() && b.has_fault_after_s() && !(b.degraded_after_s() < b.fault_after_s())) {
+        bc.fail("fault_after_s", Checker::fmt(b.fault_after_s()),
+                "a time above degraded_after_s = " + Checker::fmt(b.degraded_after_s()));
+      }
+      if (b.has_control_timeout_s()) bc.range("control_timeout_s", 0.01, 60.0, false, false, "a time in s");
+      if (b.has_arm_timeout_s()) bc.range("arm_timeout_s", 0.01, 600.0, false, false, "a time in s");
+      if (b.has_segment_points()) bc.range("segment_points", 1, 8, false, false, "points per command segment");
+      struct V {
+        const char* name;
+        int size;
+      };
+      for (const V& v : {V{"q_min_rad", b.q_min_rad_size()}, V{"q_max_rad", b.q_max_rad_size()},
+                         V{"qd_max_radps", b.qd_max_radps_size()}, V{"tau_max_nm", b.tau_max_nm_size()}}) {
+        if (v.size != 0 && v.size != 7) {
+          bc.fail(v.name, std::to_string(v.size) + " values", "7 values (one per joint) or none");
+        }
+      }
+      if (s.realtime().enabled()) {
+        root.child("realtime").fail("enabled", "true",
+                                    "false with arm.backend HW_BRIDGE (the robot's ticks pace the session)");
+      }
     }
   }
 
