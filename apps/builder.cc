@@ -1,13 +1,15 @@
 #include "apps/builder.h"
 
 #include "engine/files.h"
+#include "hw_bridge/scenario_bridge.h"
+#include "models/arm/arm_params.h"
 #include "models/world/world.h"
 #include "plugins/builtin/builtin.h"
 
 namespace ttsim::app {
 
-SimulationBuilder simulationBuilder() {
-  return [](Simulation& sim, const LoadedScenario& sc) {
+SimulationBuilder simulationBuilder(std::shared_ptr<hwb::HilSessionStats> hil) {
+  return [hil](Simulation& sim, const LoadedScenario& sc) {
     // What the world lends to plugins. Plugins keep the objects they look up (owned by the
     // Simulation), not this directory, so it may end with the builder.
     Services services;
@@ -18,11 +20,23 @@ SimulationBuilder simulationBuilder() {
         case proto::ArmSection::SIMULATED:
           arm = models::simulatedArm(sc);
           break;
+        case proto::ArmSection::HW_BRIDGE: {
+          // The real arm (or wam_emulator) behind the bridge; nothing else changes.
+          std::unique_ptr<hwb::BridgeArm> bridge;
+          try {
+            bridge = hwb::makeBridgeArm("arm", sc.scenario.arm().bridge(), arm::wam7wParams(), hil);
+          } catch (const std::invalid_argument& e) {
+            throw ScenarioError({{sc.path, 0, 0, e.what()}});
+          }
+          arm.arm = bridge.get();
+          arm.model = std::move(bridge);
+          break;
+        }
         default:
           throw ScenarioError({{sc.path, 0, 0,
                                 "arm.backend = " +
                                     proto::ArmSection::Backend_Name(sc.scenario.arm().backend()) +
-                                    ": expected SIMULATED (no other backend is built in)"}});
+                                    ": expected SIMULATED or HW_BRIDGE"}});
       }
     }
     models::addWorld(sim, sc, std::move(arm), services);
