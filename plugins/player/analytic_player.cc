@@ -69,16 +69,14 @@ double AnalyticPlayer::nextTick_s(double t_s) const {
   return nsToSeconds(((ns + period - 1) / period) * period);
 }
 
-double AnalyticPlayer::tableDistance(const Vector7d& q) const {
+arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q) const {
   std::array<Eigen::Isometry3d, 8> X;
   chain_.frames(q, X);
-  return guard_->minDistance(X, clearance_m_ + 0.05).distance_m;
+  return guard_->minDistance(X, clearance_m_ + 0.05);
 }
 
 bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  chain_.frames(q, X);
-  const arm::TableDistance d = guard_->minDistance(X, clearance_m_ + 0.05);
+  const arm::TableDistance d = tableDistance(q);
   if (d.distance_m >= clearance_m_) return true;
   if (why) {
     *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +
@@ -188,7 +186,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
     h = attempt == 0 ? planner_.plan(t_hit, p, v, seed, speed_scale_,
-                                     [this](const Vector7d& q) { return tableDistance(q); },
+                                     [this](const Vector7d& q) { return tableDistance(q).distance_m; },
                                      clearance_m_ + 0.03)
                      : planner_.plan(t_hit, p, v, seed, speed_scale_);
     if (!h.ok) {

@@ -44,7 +44,7 @@ class AnalyticPlayer final : public Component {
   // `awaited`: a prediction that arrived before the planning horizon, looked at again.
   void onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, bool awaited);
   bool clearOfTable(const Vector7d& q, std::string* why) const;
-  double tableDistance(const Vector7d& q) const;
+  arm::TableDistance tableDistance(const Vector7d& q) const;
   double nextTick_s(double t_s) const;
 
   proto::AnalyticPlayerConfig cfg_;
