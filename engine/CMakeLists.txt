@@ -3,7 +3,7 @@
 
 set(TTSIM_PROTOS proto/scenario.proto proto/messages.proto proto/log.proto)
 # Schemas of later modules (ball, arm, primitives, ...) join the same library as they land.
-foreach(p sweep ball arm primitives estimation player)
+foreach(p sweep ball arm primitives estimation player momp_agent crkr_agent)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${p}.proto)
     list(APPEND TTSIM_PROTOS proto/${p}.proto)
   endif()

@@ -1,5 +1,5 @@
 # Submodules of the robot's side, each its own library (added as they land).
-foreach(sub primitives kinematics estimation player builtin)
+foreach(sub primitives kinematics estimation player)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
@@ -8,3 +8,9 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
   add_subdirectory(learning)
 endif()
+# Agents built on the learning library (issue 7), then the built-in registry that lists them all.
+foreach(sub momp_agent crkr_agent builtin)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

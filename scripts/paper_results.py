@@ -25,6 +25,11 @@ Figure sources (the "source" object of a figure):
    "reduce": "mean"|"max"|"last"}          with build/bin/viewer_log_dump
   {"result": "momp.mix_error_rad_s"}      a field of the seed's result.json (primitive studies)
   "scale": S multiplies the value (100 for percentages).
+
+A study's "prepare" object ({"creates": PATH, "run": [[arg, ...], ...]}) lists commands run first
+when PATH is missing, e.g. the teacher run and `ttsim library` that make a study's movement
+library ({ttsim} and {out} in them stand for --ttsim and --out). The paper's scenarios name their
+libraries relative to their own folder as ../../out/paper/libraries/, i.e. the default --out.
 """
 import argparse
 import csv
@@ -195,6 +200,14 @@ def main():
                 lines.append("| %s | %s | %s | not run: %s missing (%s) | %s |" % (
                     sid, st["title"], fig["label"], scen, st.get("missing_reason", "scenario not written yet"), fig["paper"]))
             continue
+        prep = st.get("prepare")
+        if prep and not args.no_run:
+            fill = lambda a: a.replace("{ttsim}", args.ttsim).replace("{out}", args.out)
+            if not os.path.exists(fill(prep["creates"])):
+                for cmd in prep["run"]:
+                    cmd = [fill(a) for a in cmd]
+                    print("+", " ".join(cmd), flush=True)
+                    subprocess.run(cmd, check=True)
         study_dir = os.path.join(args.out, sid)
         todo = [s for s in seeds if not os.path.exists(os.path.join(study_dir, "seed-%d" % s, "summary.json"))]
         if todo and not args.no_run:

@@ -120,6 +120,7 @@ proto::GatingState toProto(const GatingNetwork& g) {
   cfg->set_prune_ratio(c.prune_ratio);
   cfg->set_prune_decay(c.prune_decay);
   cfg->set_prune_min_observations(c.prune_min_observations);
+  cfg->set_bias_feature(c.bias_feature);
   out.set_dim(static_cast<unsigned>(g.dim()));
   for (int i = 0; i < g.size(); ++i) {
     for (int m = 0; m < g.dim(); ++m) out.add_centre(g.centres()(i, m));
@@ -143,6 +144,7 @@ GatingConfig gatingConfigFromProto(const proto::GatingConfigProto& cfg) {
   c.prune_ratio = cfg.prune_ratio();
   c.prune_decay = cfg.prune_decay();
   c.prune_min_observations = cfg.prune_min_observations();
+  c.bias_feature = cfg.bias_feature();
   return c;
 }
 

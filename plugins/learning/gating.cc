@@ -46,8 +46,12 @@ GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres)
     throw std::invalid_argument("gating: expected finite augmented states");
   config_.validate(dim());
   inv_length2_ = config_.length_scale.array().square().inverse();
-  Eigen::VectorXd prior(kFeatures);
-  prior << 0.0, config_.locality_gain;
+  Eigen::VectorXd prior(featureCount());
+  if (config_.bias_feature) {
+    prior << 0.0, config_.locality_gain;
+  } else {
+    prior << config_.locality_gain;
+  }
   theta_.assign(static_cast<std::size_t>(size()),
                 BayesianRegression(prior, config_.prior_precision, config_.noise_precision));
   pruned_.assign(static_cast<std::size_t>(size()), false);
@@ -64,8 +68,9 @@ GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres,
                                 " regressions, pruned flags and peaks");
   }
   for (const BayesianRegression& t : theta) {
-    if (t.features() != kFeatures)
-      throw std::invalid_argument("gating state: expected 2 features per primitive");
+    if (t.features() != featureCount())
+      throw std::invalid_argument("gating state: expected " + std::to_string(featureCount()) +
+                                  " features per primitive");
   }
   theta_ = std::move(theta);
   pruned_ = std::move(pruned);
@@ -89,12 +94,16 @@ void GatingNetwork::features(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
   checkX(x);
   const double d2 =
       ((x.transpose() - centres_.row(i)).array().square() * inv_length2_.transpose().array()).sum();
-  phi(0) = 1.0;
-  phi(1) = std::exp(-0.5 * d2);
+  if (config_.bias_feature) {
+    phi(0) = 1.0;
+    phi(1) = std::exp(-0.5 * d2);
+  } else {
+    phi(0) = std::exp(-0.5 * d2);
+  }
 }
 
 double GatingNetwork::score(int i, const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  Eigen::Matrix<double, kFeatures, 1> phi;
+  Features phi(featureCount());
   features(i, x, phi);
   return theta_[static_cast<std::size_t>(i)].predict(phi);
 }
@@ -127,7 +136,7 @@ void GatingNetwork::update(const Eigen::Ref<const Eigen::VectorXd>& x,
     throw std::invalid_argument("gating coefficients: expected " + std::to_string(size()) +
                                 ", got " + std::to_string(coefficients.size()));
   }
-  Eigen::Matrix<double, kFeatures, 1> phi;
+  Features phi(featureCount());
   const double target = config_.reward_scale * reward;
   for (int i = 0; i < size(); ++i) {
     if (pruned(i)) continue;

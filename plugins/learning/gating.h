@@ -39,6 +39,11 @@ struct GatingConfig {
   double prune_ratio = 1e-3;     // ε in (0, 1)
   double prune_decay = 0.99;     // in [0, 1)
   std::uint64_t prune_min_observations = 100;
+  // With the bias feature φ_i = [1, G_i(x)] (the form above); without it φ_i = [G_i(x)]: a
+  // primitive's learned quality then only acts near its own augmented state, so a primitive that
+  // did well in its own region cannot come to dominate everywhere through its bias (large
+  // libraries with local gating, plugins/momp_agent).
+  bool bias_feature = true;
 
   // \throws std::invalid_argument naming the field, the value and what was expected.
   void validate(int dim) const;
@@ -46,7 +51,10 @@ struct GatingConfig {
 
 class GatingNetwork {
  public:
-  static constexpr int kFeatures = 2;
+  static constexpr int kMaxFeatures = 2;
+  using Features = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxFeatures, 1>;
+  // 2 with the bias feature, else 1.
+  int featureCount() const { return config_.bias_feature ? 2 : 1; }
 
   // centres: L × dim, row i is x_i. \throws std::invalid_argument on L = 0, non-finite centres or
   // a bad config.
@@ -61,7 +69,7 @@ class GatingNetwork {
   const GatingConfig& config() const { return config_; }
   const Eigen::MatrixXd& centres() const { return centres_; }
 
-  // φ_i(x) (size kFeatures) and the score θ_iᵀφ_i(x). x has size dim() (checked).
+  // φ_i(x) (size featureCount()) and the score θ_iᵀφ_i(x). x has size dim() (checked).
   void features(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
                 Eigen::Ref<Eigen::VectorXd> phi) const;
   double score(int i, const Eigen::Ref<const Eigen::VectorXd>& x) const;

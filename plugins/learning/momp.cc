@@ -196,6 +196,50 @@ void MompPolicy::coefficients(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
+const Eigen::VectorXd& MompPolicy::select(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (x.size() != stateSize()) {
+    throw std::invalid_argument("momp x: expected " + std::to_string(stateSize()) + ", got " +
+                                std::to_string(x.size()));
+  }
+  x_ = x;
+  gamma_.resize(size());
+  gating_.weights(x, gamma_);
+  c_.resize(size());
+  coefficients(x, c_);
+  mixed_count_ = 0;
+  for (int i = 0; i < size(); ++i) mixed_count_ += c_(i) > config_.min_coefficient ? 1 : 0;
+  pending_ = true;
+  ++movements_;
+  return c_;
+}
+
+tp::PrimitiveParameters MompPolicy::collapse(const Eigen::Ref<const Eigen::VectorXd>& c,
+                                             const Eigen::Ref<const Eigen::VectorXd>& y0,
+                                             const Eigen::Ref<const Eigen::VectorXd>& goal) const {
+  if (c.size() != size() || !(c.minCoeff() >= 0.0)) {
+    throw std::invalid_argument("momp coefficients: expected " + std::to_string(size()) +
+                                " non-negative entries");
+  }
+  if (y0.size() != dofs() || goal.size() != dofs()) {
+    throw std::invalid_argument("momp y0/goal: expected " + std::to_string(dofs()) + " entries");
+  }
+  // Drop negligible weights (they cost collapse time, not tick time) and renormalise.
+  std::vector<const tp::PrimitiveParameters*> used;
+  Eigen::VectorXd cu(size());
+  for (int i = 0; i < size(); ++i) {
+    if (c(i) > config_.min_coefficient) {
+      cu(static_cast<Eigen::Index>(used.size())) = c(i);
+      used.push_back(&mix_[static_cast<std::size_t>(i)]);
+    }
+  }
+  if (used.empty()) {
+    throw std::invalid_argument("momp coefficients: none above min_coefficient");
+  }
+  const auto n = static_cast<Eigen::Index>(used.size());
+  const Eigen::VectorXd cn = cu.head(n) / cu.head(n).sum();
+  return tp::collapseMixture(used, cn, y0, goal);
+}
+
 void MompPolicy::startMovement(const Eigen::Ref<const Eigen::VectorXd>& x,
                                const Eigen::Ref<const Eigen::VectorXd>& y0,
                                const Eigen::Ref<const Eigen::VectorXd>& yd0,
@@ -203,33 +247,12 @@ void MompPolicy::startMovement(const Eigen::Ref<const Eigen::VectorXd>& x,
                                const Eigen::Ref<const Eigen::VectorXd>& goal,
                                const Eigen::Ref<const Eigen::VectorXd>& goal_velocity,
                                double duration_s) {
-  if (x.size() != stateSize()) {
-    throw std::invalid_argument("momp x: expected " + std::to_string(stateSize()) + ", got " +
-                                std::to_string(x.size()));
-  }
   if (y0.size() != dofs() || goal.size() != dofs()) {
     throw std::invalid_argument("momp y0/goal: expected " + std::to_string(dofs()) + " entries");
   }
-  x_ = x;
-  gamma_.resize(size());
-  gating_.weights(x, gamma_);
-  c_.resize(size());
-  coefficients(x, c_);
-  // Drop negligible weights (they cost collapse time, not tick time) and renormalise.
-  std::vector<const tp::PrimitiveParameters*> used;
-  Eigen::VectorXd cu(size());
-  for (int i = 0; i < size(); ++i) {
-    if (c_(i) > config_.min_coefficient) {
-      cu(static_cast<Eigen::Index>(used.size())) = c_(i);
-      used.push_back(&mix_[static_cast<std::size_t>(i)]);
-    }
-  }
-  mixed_count_ = static_cast<int>(used.size());
-  Eigen::VectorXd cn = cu.head(mixed_count_) / cu.head(mixed_count_).sum();
-  movement_.emplace(tp::collapseMixture(used, cn, y0, goal));
+  select(x);
+  movement_.emplace(collapse(c_, y0, goal));
   movement_->start(y0, yd0, ydd0, goal, goal_velocity, duration_s);
-  pending_ = true;
-  ++movements_;
 }
 
 void MompPolicy::step(double dt_s) {

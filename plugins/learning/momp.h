@@ -95,6 +95,17 @@ class MompPolicy {
                      const Eigen::Ref<const Eigen::VectorXd>& ydd0,
                      const Eigen::Ref<const Eigen::VectorXd>& goal,
                      const Eigen::Ref<const Eigen::VectorXd>& goal_velocity, double duration_s);
+  // The gate's part of startMovement(): γ(x) and the mode's coefficients c for augmented state
+  // x, remembered for learn() (this counts as a movement). Returns c (size L, sums to 1).
+  const Eigen::VectorXd& select(const Eigen::Ref<const Eigen::VectorXd>& x);
+  // The mixture with coefficients c (size L, >= 0; those <= min_coefficient dropped, the rest
+  // renormalised) collapsed into one primitive for a movement from y0 to goal — e.g. the other
+  // submovements of a stroke mixed as its hitting movement was, or one primitive alone (c
+  // one-hot). Const: the gate and learning are untouched.
+  // \throws std::invalid_argument on sizes or if no coefficient is above min_coefficient.
+  primitives::PrimitiveParameters collapse(const Eigen::Ref<const Eigen::VectorXd>& c,
+                                           const Eigen::Ref<const Eigen::VectorXd>& y0,
+                                           const Eigen::Ref<const Eigen::VectorXd>& goal) const;
   bool moving() const { return movement_.has_value(); }
   // One control step of the mixed movement (cost independent of L; no allocation).
   // \throws std::logic_error before startMovement().

@@ -4,6 +4,7 @@
 add_library(ttsim_player STATIC
   return_planner.cc
   stroke.cc
+  court.cc
   analytic_player.cc)
 target_include_directories(ttsim_player PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ttsim_player PUBLIC ttsim_engine ttsim_arm ttsim_kinematics_proto Eigen3::Eigen)

@@ -1,0 +1,485 @@
+#include "plugins/momp_agent/momp_agent.h"
+
+#include <google/protobuf/text_format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <stdexcept>
+
+#include "engine/sha256.h"
+#include "learning.pb.h"
+#include "models/arm/arm_params.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
+#include "plugins/learning/agent_state.h"
+#include "plugins/player/court.h"
+#include "plugins/primitives/serialization.h"
+
+namespace ttsim::momp_agent {
+
+namespace tl = ttsim::learning;
+namespace tp = ttsim::primitives;
+
+namespace {
+
+constexpr int kRecordedPrimitives = 8;
+
+std::vector<proto::AugmentedField> fieldsOf(const proto::MompAgentConfig& c) {
+  std::vector<proto::AugmentedField> f;
+  for (int k = 0; k < c.field_size(); ++k) f.push_back(c.field(k));
+  if (f.empty()) f = {proto::AUGMENTED_FIELD_HIT_POSITION, proto::AUGMENTED_FIELD_RACKET_VELOCITY};
+  return f;
+}
+
+tl::MompConfig mompConfig(const proto::MompAgentConfig& c, tl::MompMode mode) {
+  tl::MompConfig m;
+  m.mode = mode;
+  m.fields = fieldsOf(c);
+  std::vector<double> ell;
+  for (proto::AugmentedField f : m.fields) {
+    switch (f) {
+      case proto::AUGMENTED_FIELD_HIT_POSITION: ell.insert(ell.end(), 3, c.length_scale_m()); break;
+      case proto::AUGMENTED_FIELD_RACKET_VELOCITY: ell.insert(ell.end(), 3, c.length_scale_mps()); break;
+      case proto::AUGMENTED_FIELD_TIME_TO_HIT: ell.push_back(c.length_scale_s()); break;
+      case proto::AUGMENTED_FIELD_JOINT_POSITION: ell.insert(ell.end(), 7, c.length_scale_rad()); break;
+      case proto::AUGMENTED_FIELD_JOINT_VELOCITY: ell.insert(ell.end(), 7, c.length_scale_rad_s()); break;
+      default: throw std::invalid_argument("field: AUGMENTED_FIELD_UNSPECIFIED is not a field");
+    }
+  }
+  m.gating.length_scale = Eigen::Map<const Eigen::VectorXd>(ell.data(), static_cast<Eigen::Index>(ell.size()));
+  m.gating.reward_scale = c.reward_scale();
+  m.gating.locality_gain = c.locality_gain();
+  m.gating.prior_precision = c.prior_precision();
+  m.gating.noise_precision = c.noise_precision();
+  m.gating.prune_ratio = c.prune_ratio();
+  m.gating.prune_decay = c.prune_decay();
+  m.gating.prune_min_observations = c.prune_min_observations();
+  m.gating.bias_feature = c.bias_feature();
+  return m;
+}
+
+// x of the current situation, as the library's augmented states are built (momp.h
+// augmentedVector): the same fields in the same order.
+Eigen::VectorXd situation(const std::vector<proto::AugmentedField>& fields, const player::HitPlan& h,
+                          double time_to_hit_s) {
+  std::vector<double> x;
+  for (proto::AugmentedField f : fields) {
+    switch (f) {
+      case proto::AUGMENTED_FIELD_HIT_POSITION: x.insert(x.end(), h.p_ball_W.data(), h.p_ball_W.data() + 3); break;
+      case proto::AUGMENTED_FIELD_RACKET_VELOCITY: x.insert(x.end(), h.racket.v_W.data(), h.racket.v_W.data() + 3); break;
+      case proto::AUGMENTED_FIELD_TIME_TO_HIT: x.push_back(time_to_hit_s); break;
+      case proto::AUGMENTED_FIELD_JOINT_POSITION: x.insert(x.end(), h.q_hit.data(), h.q_hit.data() + 7); break;
+      case proto::AUGMENTED_FIELD_JOINT_VELOCITY: x.insert(x.end(), h.qd_hit.data(), h.qd_hit.data() + 7); break;
+      default: break;
+    }
+  }
+  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+}
+
+tl::MompMode parseMode(const std::string& field, const std::string& value) {
+  try {
+    return tl::parseMompMode(value);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(field + ": " + e.what());
+  }
+}
+
+std::string fingerprintOf(const StrokeLibrary& lib) {
+  Sha256 h;
+  for (int s = 0; s < kStages; ++s) {
+    for (const auto& p : lib.stage[static_cast<std::size_t>(s)]) {
+      h.update(tp::toProto(p).SerializeAsString());
+    }
+  }
+  return Sha256::hex(h.finish());
+}
+
+}  // namespace
+
+MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
+                     std::vector<tp::PrimitiveParameters> library, std::string library_where,
+                     arm::ArmInterface& arm, const proto::Scenario& scenario)
+    : Component(std::move(name)),
+      cfg_(config),
+      arm_(arm),
+      library_(groupStrokes(library, static_cast<int>(config.max_strokes()), library_where)),
+      planner_(config.planner(), kinematics::kinematicParamsFromProto(arm::wam7wParams()),
+               player::courtOf(scenario, config.planner()), player::qdMaxOf(arm::wam7wParams()),
+               player::restOf(arm::wam7wParams())),
+      rest_(player::restOf(arm::wam7wParams())),
+      qd_max_(player::qdMaxOf(arm::wam7wParams())),
+      chain_(arm::wam7wParams()),
+      guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
+                                               arm::tableBoxFromWorld(scenario.world()))),
+      clearance_m_(arm::wam7wParams().table_stop_distance_m() +
+                   config.planner().table_clearance_margin_m()) {
+  const std::string who = "plugin " + this->name() + ": config: ";
+  const tl::MompMode mode = parseMode(who + "mode", cfg_.mode());
+  for (const auto& pm : cfg_.phase_mode()) parseMode(who + "phase_mode[" + pm.phase() + "]", pm.mode());
+  if (cfg_.has_single()) {
+    const auto& s = cfg_.single();
+    if (s.primitives() < 1 || static_cast<int>(s.primitives()) > library_.size()) {
+      throw std::invalid_argument(who + "single.primitives = " + std::to_string(s.primitives()) +
+                                  ": expected 1 ... " + std::to_string(library_.size()) +
+                                  " (the library's strokes)");
+    }
+    if (s.trials_each() < 1) {
+      throw std::invalid_argument(who + "single.trials_each = 0: expected >= 1");
+    }
+  }
+  for (int s = 0; s < kStages; ++s) {
+    try {
+      stage_[static_cast<std::size_t>(s)] = std::make_unique<tl::MompPolicy>(
+          library_.stage[static_cast<std::size_t>(s)], mompConfig(cfg_, mode));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(library_where + ": " + stageName(s) + " primitives: " + e.what());
+    }
+  }
+  fingerprint_ = fingerprintOf(library_);
+  if (cfg_.has_single()) {
+    single_success_.assign(cfg_.single().primitives(), 0);
+    single_count_.assign(cfg_.single().primitives(), 0);
+  }
+  const auto& kp = planner_.kinematics().params();
+  q_min_ = kp.q_min_rad;
+  q_max_ = kp.q_max_rad;
+  rate_hz_ = static_cast<std::int64_t>(arm::wam7wParams().control_rate_hz());
+  period_s_ = 1.0 / static_cast<double>(rate_hz_);
+}
+
+MompAgent::~MompAgent() = default;
+
+int MompAgent::singleIndex(std::uint64_t j) const {
+  // Stroke j of the evaluation: evenly spread over the library (the middle of its j-th share).
+  return static_cast<int>((2 * j + 1) * static_cast<std::uint64_t>(library_.size()) /
+                          (2 * cfg_.single().primitives()));
+}
+
+double MompAgent::nextTick_s(double t_s) const {
+  const TimeNs ns = secondsToNs(t_s);
+  const TimeNs period = kNsPerSecond / rate_hz_;
+  return nsToSeconds(((ns + period - 1) / period) * period);
+}
+
+double MompAgent::tableDistance(const Vector7d& q) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  return guard_->minDistance(X, clearance_m_ + 0.05).distance_m;
+}
+
+learning::MompMode MompAgent::phaseMode(const std::string& phase) const {
+  for (const auto& pm : cfg_.phase_mode()) {
+    if (pm.phase() == phase) return tl::parseMompMode(pm.mode());
+  }
+  return tl::parseMompMode(cfg_.mode());
+}
+
+bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
+                      std::string* why) const {
+  const auto when = [t_hit_s](double t) {
+    return " at " + std::to_string(t - t_hit_s) + " s from the hit";
+  };
+  const double vmax = cfg_.planner().velocity_margin();
+  const auto& samples = s.samples();
+  double next_table_t = -1e300;
+  for (const auto& k : samples) {
+    if (k.t_s < from_s) continue;
+    for (int i = 0; i < 7; ++i) {
+      if (k.q[i] < q_min_[i] || k.q[i] > q_max_[i]) {
+        *why = "stroke leaves the limits of joint " + std::to_string(i + 1) + " (" +
+               std::to_string(k.q[i]) + " rad)" + when(k.t_s);
+        return false;
+      }
+      if (std::abs(k.qd[i]) > vmax * qd_max_[i]) {
+        *why = "stroke exceeds the velocity limit of joint " + std::to_string(i + 1) + " (" +
+               std::to_string(k.qd[i]) + " rad/s)" + when(k.t_s);
+        return false;
+      }
+    }
+    if (k.t_s >= next_table_t) {  // every 10 ms, as the analytic player
+      next_table_t = k.t_s + 0.01 - 1e-9;
+      const double d = tableDistance(k.q);
+      if (d < clearance_m_) {
+        *why = "stroke brings a link within " + std::to_string(d) + " m of the table" + when(k.t_s);
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void MompAgent::declare(Wiring& wiring) {
+  wiring.subscribe<proto::BallEstimateMsg>(
+      cfg_.planner().estimate_topic(), 0,
+      std::function<void(EngineContext&, const proto::BallEstimateMsg&)>(
+          [this](EngineContext& ctx, const proto::BallEstimateMsg& m) { onEstimate(ctx, m, false); }));
+}
+
+void MompAgent::onTrialStart(EngineContext& ctx) {
+  single_ = cfg_.has_single() && ctx.studyPhase() == cfg_.single().phase();
+  single_index_ = -1;
+  if (single_) {
+    const auto& s = cfg_.single();
+    const std::uint64_t j = (single_trials_ / s.trials_each()) % s.primitives();
+    single_slot_ = static_cast<int>(j);
+    single_index_ = singleIndex(j);
+    ++single_trials_;
+  } else {
+    stage_[kHit]->setMode(phaseMode(ctx.studyPhase()));
+  }
+  stroke_.reset();
+  trajectory_.reset();
+  plan_ = player::HitPlan{};
+  executed_ = selected_ = false;
+  refused_.clear();
+  replans_ = 0;
+  last_replan_s_ = 0.0;
+  await_timer_ = 0;
+  rec_.Clear();
+}
+
+void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, bool awaited) {
+  const auto& pc = cfg_.planner();
+  if (!m.valid() || !m.hit_valid() || m.hit_size() != 6) return;
+  const double now = ctx.nowSeconds();
+  const double t_hit = m.hit_t_s();
+  const Eigen::Vector3d p(m.hit(0), m.hit(1), m.hit(2)), v(m.hit(3), m.hit(4), m.hit(5));
+  if (!awaited && t_hit - now > pc.plan_horizon_s()) {
+    if (await_timer_ != 0) ctx.cancel(await_timer_);
+    await_timer_ = ctx.scheduleAt(secondsToNs(t_hit - pc.plan_horizon_s()), Phase::kDecide,
+                                  [this, m](EngineContext& c) {
+                                    await_timer_ = 0;
+                                    onEstimate(c, m, true);
+                                  });
+    return;
+  }
+  const double t0 = nextTick_s(now);
+  if (executed_) {
+    // Re-plan: the same mixture towards the new meta-parameters, from the next tick on.
+    if (!cfg_.replan() || t_hit - now < pc.replan_cutoff_s()) return;
+    if (now - last_replan_s_ < cfg_.replan_interval_s()) return;
+    if ((p - plan_.p_ball_W).norm() < pc.replan_tolerance_m() &&
+        std::abs(t_hit - plan_.t_hit_s) < pc.replan_tolerance_s()) {
+      return;
+    }
+    const player::HitPlan h = planner_.plan(t_hit, p, v, plan_.q_hit);
+    if (!h.ok) return;
+    MixedStroke next = *stroke_;
+    if (!next.changeGoal(t0, {h.t_hit_s, h.q_hit, h.qd_hit})) return;
+    std::shared_ptr<const SampledTrajectory> traj;
+    try {
+      traj = next.rollOut();
+    } catch (const std::runtime_error&) {
+      return;
+    }
+    std::string why;
+    if (!check(*traj, h.t_hit_s, t0, &why) || !arm_.commandTrajectory(traj, h.t_hit_s)) return;
+    stroke_ = std::move(next);
+    trajectory_ = std::move(traj);
+    plan_ = h;
+    ++replans_;
+    last_replan_s_ = now;
+    return;
+  }
+  // First plan (or a retry after a refusal): the supervisory level's meta-parameters.
+  const player::HitPlan h = planner_.plan(
+      t_hit, p, v, rest_, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
+      clearance_m_ + 0.03);
+  if (!h.ok) {
+    if (!selected_) refused_ = h.reason;
+    return;
+  }
+  const Eigen::VectorXd x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
+  Eigen::VectorXd c;
+  if (single_) {
+    c = Eigen::VectorXd::Zero(library_.size());
+    c(single_index_) = 1.0;
+  } else {
+    c = stage_[kHit]->select(x);
+  }
+  selected_ = true;
+  plan_ = h;
+  const arm::ArmState s = arm_.state();
+  std::array<const tl::MompPolicy*, kStages> policies{};
+  for (int k = 0; k < kStages; ++k) policies[static_cast<std::size_t>(k)] = stage_[static_cast<std::size_t>(k)].get();
+  std::string why;
+  const double margin = cfg_.planner().limit_margin_rad();
+  try {
+    MixedStroke stroke(policies, library_, c, t0, s.q_rad, s.qd_radps, Vector7d::Zero(),
+                       {h.t_hit_s, h.q_hit, h.qd_hit}, rest_,
+                       q_min_ + Vector7d::Constant(margin), q_max_ - Vector7d::Constant(margin),
+                       period_s_);
+    auto traj = stroke.rollOut();
+    if (!check(*traj, h.t_hit_s, t0, &why)) {
+      refused_ = why;
+      return;
+    }
+    if (!arm_.commandTrajectory(traj, h.t_hit_s)) {
+      refused_ = "the arm rejected the hitting configuration";
+      return;
+    }
+    stroke_.emplace(std::move(stroke));
+    trajectory_ = std::move(traj);
+  } catch (const std::exception& e) {
+    refused_ = e.what();
+    return;
+  }
+  executed_ = true;
+  last_replan_s_ = now;
+  refused_.clear();
+}
+
+void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
+  tl::MompPolicy& gate = *stage_[kHit];
+  const int L = library_.size();
+  rec_.set_mode(single_ ? "single" : tl::mompModeName(gate.mode()));
+  rec_.set_library_size(static_cast<unsigned>(L));
+  rec_.set_executed(executed_);
+  if (!executed_ && !refused_.empty()) rec_.set_refused(refused_);
+  double pruned_total = 0.0;
+  if (selected_) {
+    for (int k = 0; k < 3; ++k) rec_.add_hit_position_m(plan_.p_ball_W[k]);
+    for (int k = 0; k < 3; ++k) rec_.add_hit_velocity_mps(plan_.v_in_W[k]);
+    rec_.set_hit_t_s(plan_.t_hit_s);
+    Eigen::VectorXd c;
+    if (single_) {
+      c = Eigen::VectorXd::Zero(L);
+      c(single_index_) = 1.0;
+    } else {
+      c = gate.lastCoefficients();
+    }
+    std::vector<int> order(static_cast<std::size_t>(L));
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c(a) > c(b); });
+    int mixed = 0;
+    for (int i = 0; i < L; ++i) mixed += c(i) > gate.config().min_coefficient ? 1 : 0;
+    for (int k = 0; k < std::min(kRecordedPrimitives, mixed); ++k) {
+      rec_.add_primitive(static_cast<unsigned>(order[static_cast<std::size_t>(k)]));
+      rec_.add_coefficient(c(order[static_cast<std::size_t>(k)]));
+    }
+    rec_.set_mixed(static_cast<unsigned>(mixed));
+    rec_.set_effective_mixed(1.0 / c.squaredNorm());
+    rec_.set_dominant(static_cast<unsigned>(order.front()));
+    const bool learn = !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained;
+    if (learn) {
+      const std::vector<bool> before = gate.gating().prunedFlags();
+      gate.learn(record.reward());
+      const std::vector<bool>& after = gate.gating().prunedFlags();
+      for (int i = 0; i < L; ++i) {
+        if (after[static_cast<std::size_t>(i)] && !before[static_cast<std::size_t>(i)]) {
+          rec_.add_pruned_now(static_cast<unsigned>(i));
+        }
+      }
+      rec_.set_reward(record.reward());
+    }
+    rec_.set_learned(learn);
+    ctx.reportMetric("primitive", static_cast<double>(order.front()));
+    ctx.reportMetric("mixed", static_cast<double>(mixed));
+    ctx.reportMetric("effective_mixed", 1.0 / c.squaredNorm());
+  }
+  const int active = gate.gating().activeCount();
+  pruned_total = static_cast<double>(L - active);
+  if (single_) {
+    ++single_count_[static_cast<std::size_t>(single_slot_)];
+    if (record.success()) ++single_success_[static_cast<std::size_t>(single_slot_)];
+  }
+  if (cfg_.has_single()) {
+    // The single-primitive figures so far: min / max success over the strokes evaluated, and
+    // the mean single success of those the gate has since pruned (P5, §3.3.1).
+    double lo = 2.0, hi = -1.0, pruned_sum = 0.0;
+    int pruned_n = 0;
+    for (std::size_t j = 0; j < single_count_.size(); ++j) {
+      if (single_count_[j] == 0) continue;
+      const double rate = static_cast<double>(single_success_[j]) / single_count_[j];
+      lo = std::min(lo, rate);
+      hi = std::max(hi, rate);
+      if (gate.gating().pruned(singleIndex(j))) {
+        pruned_sum += rate;
+        ++pruned_n;
+      }
+    }
+    if (hi >= 0.0) {
+      ctx.reportMetric("single_success_min", lo);
+      ctx.reportMetric("single_success_max", hi);
+    }
+    if (pruned_n > 0) ctx.reportMetric("pruned_single_success", pruned_sum / pruned_n);
+  }
+  ctx.reportMetric("pruned_fraction", pruned_total / L);
+  rec_.set_active_primitives(static_cast<unsigned>(active));
+  ctx.reportMetric("executed", executed_ ? 1.0 : 0.0);
+  ctx.reportMetric("refused", !executed_ && selected_ ? 1.0 : 0.0);
+  ctx.reportMetric("replans", replans_);
+  ctx.reportMetric("active", active);
+  ctx.reportMetric("pruned", pruned_total);
+  *record.mutable_agent() = rec_;
+}
+
+std::string MompAgent::saveState() const {
+  proto::LearningAgentState st;
+  proto::MompState* m = st.mutable_momp();
+  *m = tl::toProto(*stage_[kHit]);
+  m->clear_library();  // re-read from the library file; the fingerprint ties them together
+  st.set_momp_library_sha256(fingerprint_);
+  st.set_single_trials(single_trials_);
+  for (std::uint32_t v : single_success_) st.add_single_success(v);
+  for (std::uint32_t v : single_count_) st.add_single_count(v);
+  return tl::serialize(st);
+}
+
+void MompAgent::loadState(const std::string& bytes) {
+  proto::LearningAgentState st;
+  tl::parse(bytes, st, "momp agent " + name() + " state");
+  if (st.momp_library_sha256() != fingerprint_) {
+    throw std::runtime_error("momp agent " + name() +
+                             " state: it was saved with another movement library");
+  }
+  tl::GatingNetwork gating = tl::gatingFromProto(st.momp().gating());
+  tl::MompConfig c = stage_[kHit]->config();
+  stage_[kHit] = std::make_unique<tl::MompPolicy>(library_.stage[kHit], c, std::move(gating),
+                                                  st.momp().movements(), st.momp().updates());
+  single_trials_ = st.single_trials();
+  if (static_cast<std::size_t>(st.single_success_size()) != single_success_.size() ||
+      st.single_count_size() != st.single_success_size()) {
+    throw std::runtime_error("momp agent " + name() +
+                             " state: its single-primitive evaluation has another size");
+  }
+  single_success_.assign(st.single_success().begin(), st.single_success().end());
+  single_count_.assign(st.single_count().begin(), st.single_count().end());
+}
+
+void registerMompAgentPlugin(PluginRegistry& registry) {
+  registry.add(
+      "momp_player",
+      "MoMP agent (IJRR 2013 §2.1, §3.3): gated mixture of a movement library's strokes, "
+      "meta-parameters from the hitting plane and IK, online gating updates and pruning",
+      [](const PluginArgs& args) -> std::unique_ptr<Component> {
+        const std::string who = "plugin " + args.spec.name();
+        proto::MompAgentConfig c;
+        google::protobuf::TextFormat::Parser parser;
+        if (!parser.ParseFromString(args.spec.config(), &c)) {
+          throw std::invalid_argument(who + ": config: expected a text-format MompAgentConfig");
+        }
+        if (c.library().empty()) {
+          throw std::invalid_argument(who + ": config: library: expected the path of a movement "
+                                      "library (`ttsim library RUN_DIR --out LIB.pb`)");
+        }
+        arm::ArmInterface* arm =
+            args.services ? args.services->find<arm::ArmInterface>("arm") : nullptr;
+        if (arm == nullptr) {
+          throw std::invalid_argument(who + ": expected an arm in the world (add an `arm {}` section)");
+        }
+        std::filesystem::path path(c.library());
+        if (path.is_relative() && !args.scenario_dir.empty()) path = args.scenario_dir / path;
+        proto::DmpLibrary lib;
+        try {
+          lib = tp::readLibrary(path.string());
+        } catch (const std::exception& e) {
+          throw std::invalid_argument(who + ": config: library \"" + c.library() + "\": " + e.what());
+        }
+        return std::make_unique<MompAgent>(args.spec.name(), c, tp::fromProto(lib),
+                                           who + ": library " + path.string(), *arm, args.scenario);
+      });
+}
+
+}  // namespace ttsim::momp_agent

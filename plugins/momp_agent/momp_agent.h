@@ -1,0 +1,113 @@
+// The MoMP agent as a plugin (IJRR 2013 §2.1–2.2, §3.3, Algorithms 1–2): it plays table
+// tennis on the world's arm with a movement library.
+//
+// Per ball:
+//   1. the supervisory level — the analytic player's planner (plugins/player/stroke.h
+//      HitPlanner): from the ball prediction, the hitting point on the virtual hitting plane,
+//      the racket velocity and normal that return the ball to the target, and by IK the joint
+//      position and velocity at the hit: the meta-parameters δ and the augmented state
+//      x = [hitting position, racket velocity] (§3.3.1: "the Cartesian position and velocity of
+//      the expected hitting point"). Balls it cannot reach are ignored (§3.1), as by the
+//      analytic player, and never learned from;
+//   2. the gating network γ(x) chooses the mixture c (mode untrained | best | mix), and the
+//      stroke's four submovements are the c-mixtures of the demonstrations' prepare, hit,
+//      follow-through and return primitives, generalised to δ (mixed_stroke.h);
+//   3. the stroke is rolled out and checked before it is sent (joint limits, velocity limits,
+//      the links' distance from the table: §3.1, "the solutions ... were evaluated before
+//      performing the motion"). A stroke that fails is not executed — the safety system would
+//      have stopped it — and the trial is learned from as the miss it becomes;
+//   4. as the prediction moves, the goal is changed online (same mixture), until
+//      replan_cutoff_s before the hit;
+//   5. at the end of the trial, in study phases with learning, Algorithm 1's gating update with
+//      the referee's reward exp(−distance to target) (5 m for a miss), then pruning.
+//
+// Modes per study phase (config.phase_mode) and the single-primitive evaluation of P5
+// (config.single) make the paper's protocols one `ttsim run` each. Cross-trial state (the
+// gating network, counters) is the component's snapshot; the library is re-read from its file
+// and checked against the snapshot's fingerprint.
+//
+// Reports: TrialRecord.agent (AgentTrialRecord) and metrics (prefixed with the instance name)
+// executed, refused, primitive (the dominant stroke), mixed, effective_mixed, active, pruned.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "engine/plugin_registry.h"
+#include "estimation.pb.h"
+#include "log.pb.h"
+#include "messages.pb.h"
+#include "models/arm/arm_interface.h"
+#include "models/arm/table_guard.h"
+#include "momp_agent.pb.h"
+#include "plugins/learning/momp.h"
+#include "plugins/momp_agent/mixed_stroke.h"
+#include "plugins/player/stroke.h"
+
+namespace ttsim::momp_agent {
+
+class MompAgent final : public Component {
+ public:
+  /// @throws std::invalid_argument for a bad config or library (naming the field / stroke).
+  MompAgent(std::string name, const proto::MompAgentConfig& config,
+            std::vector<primitives::PrimitiveParameters> library, std::string library_where,
+            arm::ArmInterface& arm, const proto::Scenario& scenario);
+  ~MompAgent() override;
+
+  void declare(Wiring& wiring) override;
+  void onTrialStart(EngineContext& ctx) override;
+  void onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) override;
+  std::string saveState() const override;
+  void loadState(const std::string& bytes) override;
+
+  const learning::MompPolicy& policy() const { return *stage_[kHit]; }
+  const StrokeLibrary& library() const { return library_; }
+
+ private:
+  void onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, bool awaited);
+  // Mode of this trial's phase; -1 = the single-primitive evaluation.
+  learning::MompMode phaseMode(const std::string& phase) const;
+  // Checks the samples at or after `from_s` (a re-plan leaves the part before it unchanged).
+  bool check(const SampledTrajectory& s, double t_hit_s, double from_s, std::string* why) const;
+  double tableDistance(const Vector7d& q) const;
+  double nextTick_s(double t_s) const;
+
+  proto::MompAgentConfig cfg_;
+  arm::ArmInterface& arm_;
+  StrokeLibrary library_;
+  std::string fingerprint_;  // of the library, checked on loadState
+  // One policy per stage over the same strokes; the hit stage's gate is the one that learns.
+  std::array<std::unique_ptr<learning::MompPolicy>, kStages> stage_;
+  player::HitPlanner planner_;
+  Vector7d rest_, qd_max_, q_min_, q_max_;
+  arm::DhChain chain_;
+  std::unique_ptr<arm::TableGuard> guard_;
+  double clearance_m_ = 0.0;
+  double period_s_ = 0.002;
+  std::int64_t rate_hz_ = 500;
+  std::uint64_t single_trials_ = 0;  // trials seen in the single-evaluation phase
+  // Per evaluated stroke j (library index singleIndex(j)): returns and trials alone.
+  std::vector<std::uint32_t> single_success_, single_count_;
+  int singleIndex(std::uint64_t j) const;
+
+  // Per trial.
+  bool single_ = false;
+  int single_index_ = -1, single_slot_ = -1;
+  std::optional<MixedStroke> stroke_;
+  std::shared_ptr<const SampledTrajectory> trajectory_;
+  player::HitPlan plan_;
+  bool executed_ = false, selected_ = false;
+  std::string refused_;
+  int replans_ = 0;
+  double last_replan_s_ = 0.0;
+  TimerId await_timer_ = 0;
+  double racket_distance_m_ = -1.0;
+  proto::AgentTrialRecord rec_;
+};
+
+/// Register "momp_player". @throws std::logic_error if already registered.
+void registerMompAgentPlugin(PluginRegistry& registry);
+
+}  // namespace ttsim::momp_agent

@@ -1,0 +1,33 @@
+#include "plugins/player/court.h"
+
+namespace ttsim::player {
+
+CourtModel courtOf(const proto::Scenario& s, const proto::AnalyticPlayerConfig& c) {
+  const auto& t = s.world().table();
+  const double y_near = -t.distance_m(), y_far = y_near - t.length_m();
+  const double z_top = t.height_m() - s.world().base_height_m();
+  CourtModel m;
+  m.net_y_m = 0.5 * (y_near + y_far);
+  m.net_top_z_m = z_top + t.net_height_m();
+  const double x = c.has_target_x_m() ? c.target_x_m()
+                   : s.referee().has_target_x_m() ? s.referee().target_x_m() : 0.0;
+  const double y = c.has_target_y_m() ? c.target_y_m()
+                   : s.referee().has_target_y_m() ? s.referee().target_y_m()
+                                                  : 0.5 * (m.net_y_m + y_far);
+  m.target_W = {x, y, z_top + c.ball_radius_m()};
+  return m;
+}
+
+Vector7d restOf(const proto::ArmParams& p) {
+  Vector7d q;
+  for (int i = 0; i < 7; ++i) q[i] = p.rest_q_rad(i);
+  return q;
+}
+
+Vector7d qdMaxOf(const proto::ArmParams& p) {
+  Vector7d q;
+  for (int i = 0; i < 7; ++i) q[i] = p.joint(i).velocity_max_radps();
+  return q;
+}
+
+}  // namespace ttsim::player

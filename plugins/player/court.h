@@ -1,0 +1,19 @@
+// What a player knows of the task from the scenario (not the ball's truth): the court it returns
+// onto, and the arm's rest posture and velocity limits from the WAM's parameter file.
+#pragma once
+
+#include "arm.pb.h"
+#include "player.pb.h"
+#include "plugins/player/stroke.h"
+#include "scenario.pb.h"
+
+namespace ttsim::player {
+
+/// The net and the target (the player's own target if set, else the referee's, else the centre of
+/// the opponent's court) from the scenario's table and referee.
+CourtModel courtOf(const proto::Scenario& scenario, const proto::AnalyticPlayerConfig& config);
+/// The arm's rest posture and joint velocity limits.
+Vector7d restOf(const proto::ArmParams& params);
+Vector7d qdMaxOf(const proto::ArmParams& params);
+
+}  // namespace ttsim::player

@@ -1,0 +1,418 @@
+// The MoMP agent (plugins/momp_agent): the sampled trajectory, the four-stage mixed stroke and
+// the agent on the simulated arm, with a small library made the way the paper's are — a short
+// teacher run of the analytic player, segmented and imitated by `ttsim library`'s builder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "apps/builder.h"
+#include "apps/movement_library.h"
+#include "engine/study.h"
+#include "models/arm/trajectory.h"
+#include "plugins/builtin/rally.h"
+#include "plugins/momp_agent/mixed_stroke.h"
+#include "plugins/primitives/serialization.h"
+
+namespace ttsim {
+namespace {
+
+namespace ma = ttsim::momp_agent;
+namespace tl = ttsim::learning;
+namespace tp = ttsim::primitives;
+using Vector7d = arm::Vector7d;
+
+const char* kTeacher = R"(schema_version: 1
+name: "momp-teacher"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+study { phase { name: "teach" trials: 14 } }
+plugin { name: "player" type: "analytic_player"
+         config: "drag_k_per_m: 0 teacher {} record_demonstration: true" }
+)";
+
+// The library of a 14-serve teacher run (successful strokes), written once to a temp file.
+const std::string& libraryPath() {
+  static const std::string path = [] {
+    std::vector<proto::TrialRecord> records;
+    StudyOptions o;
+    o.seed = 5;
+    o.on_trial = [&](const proto::TrialRecord& t) { records.push_back(t); };
+    runStudy(loadScenarioText(kTeacher, "teacher.pbtxt", app::validationEnv()),
+             app::simulationBuilder(), o);
+    app::LibraryOptions lo;
+    lo.successful_only = true;
+    const app::LibraryBuild b = app::buildMovementLibrary(records, "momp-teacher seed=5", "t", lo);
+    const std::string p =
+        (std::filesystem::temp_directory_path() / "ttsim_momp_agent_test_library.pb").string();
+    tp::writeLibrary(b.library, p);
+    return p;
+  }();
+  return path;
+}
+
+ma::StrokeLibrary library() {
+  return ma::groupStrokes(tp::fromProto(tp::readLibrary(libraryPath())), 0, "test library");
+}
+
+tl::MompConfig policyConfig() {
+  tl::MompConfig c;
+  c.fields = {proto::AUGMENTED_FIELD_HIT_POSITION, proto::AUGMENTED_FIELD_RACKET_VELOCITY};
+  c.gating.length_scale = Eigen::VectorXd::Constant(6, 0.1);
+  return c;
+}
+
+struct Policies {
+  explicit Policies(const ma::StrokeLibrary& lib) {
+    for (int s = 0; s < ma::kStages; ++s) {
+      own[static_cast<std::size_t>(s)] =
+          std::make_unique<tl::MompPolicy>(lib.stage[static_cast<std::size_t>(s)], policyConfig());
+      ptr[static_cast<std::size_t>(s)] = own[static_cast<std::size_t>(s)].get();
+    }
+  }
+  std::array<std::unique_ptr<tl::MompPolicy>, ma::kStages> own;
+  std::array<const tl::MompPolicy*, ma::kStages> ptr{};
+};
+
+// Stroke i's own situation: its start posture and hitting state, its demonstrated timing.
+struct Situation {
+  Vector7d q0;
+  ma::Goal goal;
+};
+Situation ownSituation(const ma::StrokeLibrary& lib, int i, double t0) {
+  const auto& prep = lib.stage[ma::kPrepare][static_cast<std::size_t>(i)];
+  const auto& hit = lib.stage[ma::kHit][static_cast<std::size_t>(i)];
+  Situation s;
+  s.q0 = prep.start_position;
+  s.goal.t_hit_s = t0 + prep.duration_s + hit.duration_s;
+  s.goal.q_hit = hit.goal_position;
+  s.goal.qd_hit = hit.goal_velocity;
+  return s;
+}
+
+Eigen::VectorXd oneHot(int n, int i) {
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+  c(i) = 1.0;
+  return c;
+}
+
+const Vector7d kLo = Vector7d::Constant(-10.0), kHi = Vector7d::Constant(10.0);
+
+TEST(SampledTrajectory, ReproducesAQuinticBetweenItsSamples) {
+  // The quintic Hermite interpolant of a quintic's own samples is that quintic.
+  Vector7d q0, q1, v0, v1, a0, a1;
+  for (int i = 0; i < 7; ++i) {
+    q0[i] = 0.1 * i;
+    q1[i] = -0.3 + 0.05 * i;
+    v0[i] = 0.2;
+    v1[i] = -1.0 + 0.3 * i;
+    a0[i] = 0.5;
+    a1[i] = -2.0;
+  }
+  const arm::QuinticTrajectory ref(0.1, 0.5, q0, v0, a0, q1, v1, a1);
+  std::vector<ma::SampledTrajectory::Sample> samples;
+  for (double t : {0.1, 0.102, 0.2, 0.3013, 0.5}) {
+    ma::SampledTrajectory::Sample s{t, {}, {}, {}};
+    ref.evaluate(t, s.q, s.qd, s.qdd);
+    samples.push_back(s);
+  }
+  const ma::SampledTrajectory traj(samples);
+  for (double t = 0.1; t <= 0.5; t += 0.0037) {
+    Vector7d q, qd, qdd, rq, rqd, rqdd;
+    traj.evaluate(t, q, qd, qdd);
+    ref.evaluate(t, rq, rqd, rqdd);
+    EXPECT_LT((q - rq).cwiseAbs().maxCoeff(), 1e-12) << t;
+    EXPECT_LT((qd - rqd).cwiseAbs().maxCoeff(), 1e-10) << t;
+    EXPECT_LT((qdd - rqdd).cwiseAbs().maxCoeff(), 1e-8) << t;
+  }
+  Vector7d q, qd, qdd;
+  traj.evaluate(1.0, q, qd, qdd);  // after the end: the last posture, at rest
+  EXPECT_EQ(q, samples.back().q);
+  EXPECT_EQ(qd, Vector7d::Zero());
+  EXPECT_THROW(ma::SampledTrajectory({samples[1], samples[0]}), std::invalid_argument);
+}
+
+TEST(StrokeLibrary, GroupsFourSegmentsPerStrokeAndNamesWhatIsMissing) {
+  const auto prims = tp::fromProto(tp::readLibrary(libraryPath()));
+  const ma::StrokeLibrary lib = ma::groupStrokes(prims, 0, "lib");
+  ASSERT_GE(lib.size(), 5);
+  EXPECT_EQ(static_cast<std::size_t>(lib.size()) * 4, prims.size());
+  for (int s = 0; s < ma::kStages; ++s) {
+    for (int i = 0; i < lib.size(); ++i) {
+      const auto& p = lib.stage[static_cast<std::size_t>(s)][static_cast<std::size_t>(i)];
+      EXPECT_EQ(p.provenance.segment(), ma::stageName(s));
+      EXPECT_EQ(p.provenance.source(), lib.source[static_cast<std::size_t>(i)]);
+    }
+  }
+  EXPECT_EQ(ma::groupStrokes(prims, 2, "lib").size(), 2);
+  std::vector<tp::PrimitiveParameters> broken(prims.begin() + 1, prims.end());
+  try {
+    ma::groupStrokes(broken, 0, "lib.pb");
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lib.pb: stroke \"" + lib.source[0] + "\" has no"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// One primitive alone, in its own demonstration's situation, reproduces the demonstrated stroke:
+// it meets its hitting state at the demonstrated time and comes back to rest.
+TEST(MixedStroke, APrimitiveInItsOwnSituationMeetsItsHit) {
+  const ma::StrokeLibrary lib = library();
+  const Policies pol(lib);
+  const Vector7d rest = lib.stage[ma::kReturn][0].goal_position;
+  for (int i = 0; i < lib.size(); ++i) {
+    const Situation s = ownSituation(lib, i, 0.2);
+    const ma::MixedStroke stroke(pol.ptr, lib, oneHot(lib.size(), i), 0.2, s.q0, Vector7d::Zero(),
+                                 Vector7d::Zero(), s.goal, rest, kLo, kHi, 0.002);
+    ASSERT_TRUE(stroke.prepares());
+    const auto traj = stroke.rollOut();
+    Vector7d q, qd, qdd;
+    traj->evaluate(s.goal.t_hit_s, q, qd, qdd);
+    EXPECT_LT((q - s.goal.q_hit).cwiseAbs().maxCoeff(), 2e-3) << "stroke " << i;
+    EXPECT_LT((qd - s.goal.qd_hit).cwiseAbs().maxCoeff(), 0.05) << "stroke " << i;
+    traj->evaluate(traj->endTime_s(), q, qd, qdd);
+    EXPECT_LT((q - rest).cwiseAbs().maxCoeff(), 5e-3) << "stroke " << i;
+    // The backswing is the demonstration's (the shift Δ is zero in its own situation).
+    const double t_back = s.goal.t_hit_s - lib.stage[ma::kHit][static_cast<std::size_t>(i)].duration_s;
+    traj->evaluate(t_back, q, qd, qdd);
+    EXPECT_LT((q - Vector7d(lib.stage[ma::kPrepare][static_cast<std::size_t>(i)].goal_position))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              2e-2)
+        << "stroke " << i;
+  }
+}
+
+// A re-plan leaves what was already executed untouched and meets the new goal on time.
+TEST(MixedStroke, GoalChangeKeepsThePastAndMeetsTheNewHit) {
+  const ma::StrokeLibrary lib = library();
+  const Policies pol(lib);
+  const Vector7d rest = lib.stage[ma::kReturn][0].goal_position;
+  Eigen::VectorXd c = Eigen::VectorXd::Ones(lib.size());
+  const Situation s = ownSituation(lib, 0, 0.0);
+  ma::MixedStroke stroke(pol.ptr, lib, c, 0.0, s.q0, Vector7d::Zero(), Vector7d::Zero(), s.goal,
+                         rest, kLo, kHi, 0.002);
+  const auto before = stroke.rollOut();
+  ma::Goal g = s.goal;
+  g.t_hit_s += 0.01;
+  g.q_hit += Vector7d::Constant(0.03);
+  g.qd_hit += Vector7d::Constant(0.2);
+  const double t_change = 0.2;  // a control tick inside the preparing stage
+  ASSERT_TRUE(stroke.changeGoal(t_change, g));
+  EXPECT_FALSE(stroke.changeGoal(t_change, g)) << "a second change at the same tick";
+  EXPECT_FALSE(stroke.changeGoal(0.2011, g)) << "not a control tick";
+  const auto after = stroke.rollOut();
+  for (std::size_t k = 0; k < before->samples().size(); ++k) {
+    const auto& a = before->samples()[k];
+    if (a.t_s > t_change) break;
+    const auto& b = after->samples()[k];
+    ASSERT_EQ(a.t_s, b.t_s);
+    EXPECT_EQ(a.q, b.q) << a.t_s;
+    EXPECT_EQ(a.qd, b.qd) << a.t_s;
+  }
+  Vector7d q, qd, qdd;
+  after->evaluate(g.t_hit_s, q, qd, qdd);
+  EXPECT_LT((q - g.q_hit).cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_LT((qd - g.qd_hit).cwiseAbs().maxCoeff(), 0.05);
+}
+
+// --- The agent on the simulated arm --------------------------------------------------------
+
+std::string agentScenario(int untrained, int train, const std::string& extra = "") {
+  std::string s = R"(schema_version: 1
+name: "momp-agent-test"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+)";
+  s += "study { phase { name: \"untrained\" trials: " + std::to_string(untrained) + " }";
+  if (train > 0) s += " phase { name: \"train\" trials: " + std::to_string(train) + " learning: true }";
+  s += " }\n";
+  s += "plugin { name: \"momp\" type: \"momp_player\" config: \"library: '" + libraryPath() +
+       "' planner { drag_k_per_m: 0 }" + extra + "\" }\n";
+  s += "plugin { name: \"rally\" type: \"rally\" config: \"good_shot_m=0.5\" }\n";
+  return s;
+}
+
+struct AgentRun {
+  std::vector<proto::TrialRecord> records;
+  StudyResult result;
+};
+
+AgentRun runAgent(const std::string& text, std::uint64_t seed, const std::string& out = "",
+             std::uint32_t stop_after = 0) {
+  AgentRun r;
+  StudyOptions o;
+  o.seed = seed;
+  o.out_dir = out;
+  o.stop_after = stop_after;
+  o.checkpoint_interval_s = 0.0;
+  o.on_trial = [&](const proto::TrialRecord& t) { r.records.push_back(t); };
+  r.result = runStudy(loadScenarioText(text, "momp.pbtxt", app::validationEnv()),
+                      app::simulationBuilder(), o);
+  return r;
+}
+
+double metric(const proto::TrialRecord& t, const std::string& name) {
+  for (const auto& m : t.metric()) {
+    if (m.name() == name) return m.value();
+  }
+  return std::nan("");
+}
+
+TEST(MompAgent, ReturnsServedBallsAndRecordsItsMixture) {
+  const AgentRun r = runAgent(agentScenario(24, 0), 2);
+  ASSERT_EQ(r.records.size(), 24u);
+  int executed = 0, returned = 0;
+  for (const auto& t : r.records) {
+    ASSERT_TRUE(t.has_agent());
+    const proto::AgentTrialRecord& a = t.agent();
+    EXPECT_EQ(a.mode(), "mix");
+    EXPECT_FALSE(a.learned()) << "no learning in the untrained phase";
+    if (!a.executed()) {
+      EXPECT_NE(t.outcome(), proto::RETURNED_ON);
+      continue;
+    }
+    ++executed;
+    returned += t.outcome() == proto::RETURNED_ON ? 1 : 0;
+    // The recorded mixture: largest first, normalised, the dominant one first.
+    ASSERT_GE(a.primitive_size(), 1);
+    EXPECT_EQ(a.dominant(), a.primitive(0));
+    double sum = 0.0;
+    for (int k = 0; k < a.coefficient_size(); ++k) {
+      sum += a.coefficient(k);
+      if (k > 0) {
+        EXPECT_LE(a.coefficient(k), a.coefficient(k - 1));
+      }
+    }
+    EXPECT_LE(sum, 1.0 + 1e-12);
+    EXPECT_GE(a.effective_mixed(), 1.0);
+    EXPECT_EQ(metric(t, "momp.primitive"), a.dominant());
+  }
+  // Measured: 19 of 24 executed, all 19 returned. A stroke the checks let through is the
+  // mixture of strokes that each returned a ball: it must not miss more than now and then.
+  EXPECT_GE(executed, 14);
+  EXPECT_GE(returned, executed - 2);
+}
+
+TEST(MompAgent, SameSeedSameDigestAndLearningChangesTheGate) {
+  const std::string text = agentScenario(4, 16);
+  const AgentRun a = runAgent(text, 9), b = runAgent(text, 9);
+  EXPECT_EQ(a.result.digest_hex, b.result.digest_hex);
+  int learned = 0;
+  for (const auto& t : a.records) {
+    if (t.phase() == "train" && t.agent().executed()) {
+      EXPECT_TRUE(t.agent().learned());
+      EXPECT_DOUBLE_EQ(t.agent().reward(), t.reward());
+    }
+    learned += t.agent().learned() ? 1 : 0;
+  }
+  EXPECT_GE(learned, 8);
+  // Untrained mode never learns: the same serves, the same choices in every trial.
+  const AgentRun u = runAgent(agentScenario(4, 16, " mode: 'untrained'"), 9);
+  bool differs = false;
+  for (std::size_t k = 4; k < a.records.size(); ++k) {
+    const auto& x = a.records[k].agent();
+    const auto& y = u.records[k].agent();
+    EXPECT_FALSE(y.learned());
+    if (x.coefficient_size() > 0 && y.coefficient_size() > 0 &&
+        (x.dominant() != y.dominant() || x.coefficient(0) != y.coefficient(0))) {
+      differs = true;
+    }
+  }
+  EXPECT_TRUE(differs) << "learning left every later mixture as the untrained gate had it";
+}
+
+TEST(MompAgent, ResumedStudyEndsWithTheSameDigest) {
+  const std::string text = agentScenario(3, 9);
+  const AgentRun whole = runAgent(text, 4);
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "ttsim_momp_agent_resume").string();
+  std::filesystem::remove_all(dir);
+  const AgentRun part = runAgent(text, 4, dir, 7);
+  ASSERT_FALSE(part.result.completed);
+  const StudyResult resumed =
+      resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+  EXPECT_TRUE(resumed.completed);
+  EXPECT_EQ(resumed.digest_hex, whole.result.digest_hex);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MompAgent, SingleEvaluationUsesOneStrokeAtATime) {
+  const int L = library().size();
+  const std::string text = std::string(R"(schema_version: 1
+name: "momp-single"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+study { phase { name: "single" trials: 6 } }
+plugin { name: "momp" type: "momp_player" config: "library: ')") +
+                           libraryPath() +
+                           "' planner { drag_k_per_m: 0 } single { primitives: 3 trials_each: 2 }\" }\n";
+  const AgentRun r = runAgent(text, 3);
+  ASSERT_EQ(r.records.size(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) {
+    const auto& a = r.records[k].agent();
+    EXPECT_EQ(a.mode(), "single");
+    if (a.coefficient_size() == 0) continue;
+    const int j = static_cast<int>(k / 2);
+    EXPECT_EQ(static_cast<int>(a.dominant()), (2 * j + 1) * L / 6);
+    EXPECT_EQ(a.coefficient(0), 1.0);
+    EXPECT_EQ(a.mixed(), 1u);
+  }
+  // The running min/max single success is reported once a stroke has been tried.
+  EXPECT_FALSE(std::isnan(metric(r.records.back(), "momp.single_success_max")));
+}
+
+TEST(MompAgent, BadConfigIsNamed) {
+  const auto bad = [](const std::string& extra) {
+    try {
+      runAgent(agentScenario(1, 0, extra), 1);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(bad(" mode: 'sometimes'").find("mode"), std::string::npos) << bad(" mode: 'sometimes'");
+  EXPECT_NE(bad(" single { primitives: 100000 }").find("single.primitives = 100000"),
+            std::string::npos);
+  const std::string missing = [] {
+    try {
+      runAgent(std::string(R"(schema_version: 1
+name: "x"
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+plugin { name: "momp" type: "momp_player" config: "library: '/nonexistent/lib.pb'" })"), 1);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }();
+  EXPECT_NE(missing.find("/nonexistent/lib.pb"), std::string::npos) << missing;
+}
+
+// The rally observer: a rally goes on while the robot returns onto the court within
+// good_shot_m of the target; its length counts the robot's returns in a row.
+TEST(RallyPlugin, LengthFollowsTheRefereesOutcomes) {
+  const AgentRun r = runAgent(agentScenario(20, 0), 6);
+  std::uint64_t length = 0;
+  for (const auto& t : r.records) {
+    const bool on = t.outcome() == proto::RETURNED_ON;
+    length = on ? length + 1 : 0;
+    EXPECT_EQ(metric(t, "rally.length"), static_cast<double>(length));
+    const bool good = on && t.landing_error_m() <= 0.5;
+    EXPECT_EQ(metric(t, "rally.opponent_returned"), good ? 1.0 : 0.0);
+    if (!good) length = 0;
+  }
+}
+
+}  // namespace
+}  // namespace ttsim
