@@ -117,7 +117,19 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
   const std::string who = "plugin " + this->name() + ": config: ";
   const tl::MompMode mode = parseMode(who + "mode", cfg_.mode());
   for (const auto& pm : cfg_.phase_mode()) parseMode(who + "phase_mode[" + pm.phase() + "]", pm.mode());
-  if (cfg_.has_single()) {
+  for (int i = 0; i < library_.size(); ++i) {
+    const std::string& src = library_.source[static_cast<std::size_t>(i)];
+    const auto at = src.rfind(" trial=");
+    if (at != std::string::npos) {
+      demo_trial_[static_cast<std::uint32_t>(std::stoul(src.substr(at + 7)))] = i;
+    }
+  }
+  if (cfg_.has_single() && cfg_.single().replay_own()) {
+    if (demo_trial_.empty()) {
+      throw std::invalid_argument(who + "single.replay_own: the library's strokes name no "
+                                  "demonstration trial (provenance \"... trial=N\")");
+    }
+  } else if (cfg_.has_single()) {
     const auto& s = cfg_.single();
     if (s.primitives() < 1 || static_cast<int>(s.primitives()) > library_.size()) {
       throw std::invalid_argument(who + "single.primitives = " + std::to_string(s.primitives()) +
@@ -137,7 +149,7 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
     }
   }
   fingerprint_ = fingerprintOf(library_);
-  if (cfg_.has_single()) {
+  if (cfg_.has_single() && !cfg_.single().replay_own()) {
     single_success_.assign(cfg_.single().primitives(), 0);
     single_count_.assign(cfg_.single().primitives(), 0);
   }
@@ -218,8 +230,13 @@ void MompAgent::declare(Wiring& wiring) {
 
 void MompAgent::onTrialStart(EngineContext& ctx) {
   single_ = cfg_.has_single() && ctx.studyPhase() == cfg_.single().phase();
-  single_index_ = -1;
-  if (single_) {
+  single_index_ = single_slot_ = -1;
+  if (single_ && cfg_.single().replay_own()) {
+    const auto it = demo_trial_.find(ctx.trial());
+    single_index_ = it == demo_trial_.end() ? -1 : it->second;
+    single_slot_ = -1;
+    ++single_trials_;
+  } else if (single_) {
     const auto& s = cfg_.single();
     const std::uint64_t j = (single_trials_ / s.trials_each()) % s.primitives();
     single_slot_ = static_cast<int>(j);
@@ -292,6 +309,10 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
   }
   const Eigen::VectorXd x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
   Eigen::VectorXd c;
+  if (single_ && single_index_ < 0) {
+    refused_ = "no stroke was demonstrated on this ball (single.replay_own)";
+    return;
+  }
   if (single_) {
     c = Eigen::VectorXd::Zero(library_.size());
     c(single_index_) = 1.0;
@@ -380,11 +401,11 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   }
   const int active = gate.gating().activeCount();
   pruned_total = static_cast<double>(L - active);
-  if (single_) {
+  if (single_slot_ >= 0) {
     ++single_count_[static_cast<std::size_t>(single_slot_)];
     if (record.success()) ++single_success_[static_cast<std::size_t>(single_slot_)];
   }
-  if (cfg_.has_single()) {
+  if (!single_success_.empty()) {
     // The single-primitive figures so far: min / max success over the strokes evaluated, and
     // the mean single success of those the gate has since pruned (P5, §3.3.1).
     double lo = 2.0, hi = -1.0, pruned_sum = 0.0;

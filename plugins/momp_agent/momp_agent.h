@@ -32,6 +32,7 @@
 
 #include <array>
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -91,6 +92,8 @@ class MompAgent final : public Component {
   // Per evaluated stroke j (library index singleIndex(j)): returns and trials alone.
   std::vector<std::uint32_t> single_success_, single_count_;
   int singleIndex(std::uint64_t j) const;
+  // replay_own: the stroke demonstrated in each trial (trial index -> stroke), from provenance.
+  std::map<std::uint32_t, int> demo_trial_;
 
   // Per trial.
   bool single_ = false;

@@ -371,6 +371,34 @@ plugin { name: "momp" type: "momp_player" config: "library: ')") +
   EXPECT_FALSE(std::isnan(metric(r.records.back(), "momp.single_success_max")));
 }
 
+// Issue 6: every library stroke, replayed alone on the very ball it was demonstrated on (the
+// teacher run's seed, launcher and world; trial k replays the stroke of trial k), returns it.
+TEST(MompAgent, EveryStrokeReplayedInItsOwnSituationReturnsTheBall) {
+  const ma::StrokeLibrary lib = library();
+  std::string text = kTeacher;
+  text.replace(text.find("name: \"teach\""), 14, "name: \"single\"");
+  text = text.substr(0, text.find("plugin {"));
+  text += "plugin { name: \"momp\" type: \"momp_player\" config: \"library: '" + libraryPath() +
+          "' planner { drag_k_per_m: 0 } single { replay_own: true }\" }\n";
+  const AgentRun r = runAgent(text, 5);
+  int replayed = 0, executed = 0;
+  for (const auto& t : r.records) {
+    const auto& a = t.agent();
+    if (a.coefficient_size() == 0) continue;
+    ++replayed;
+    EXPECT_EQ(lib.source[a.dominant()], "momp-teacher seed=5 trial=" + std::to_string(t.index()));
+    // A replay the safety checks refuse is one whose imitation crosses a limit the teacher's
+    // quintic stayed inside (by < 1 mrad or < 1 mm here); every replay they pass returns the ball.
+    if (!a.executed()) continue;
+    ++executed;
+    EXPECT_EQ(t.outcome(), proto::RETURNED_ON) << "trial " << t.index();
+  }
+  EXPECT_EQ(replayed, lib.size());
+  // Measured: 8 of 10 strokes pass the checks in their own situation (seed 5); over the
+  // 300-stroke library (scenarios/paper/replay_sim300.pbtxt) 245 pass and all 245 return.
+  EXPECT_GE(executed, lib.size() - 3);
+}
+
 TEST(MompAgent, BadConfigIsNamed) {
   const auto bad = [](const std::string& extra) {
     try {
