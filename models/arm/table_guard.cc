@@ -2,6 +2,7 @@
 
 #include <fcl/fcl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -97,6 +98,28 @@ TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
     g.bound_radius = std::hypot(r.radius_m(), 0.5 * r.thickness_m());
     m.geoms.push_back(std::move(g));
   }
+  // Reach of joint j (it turns frame j+1 and everything after about the z axis of frame j,
+  // through frame j's origin): a point of a geometry on link L > j is within
+  // Σ_{m=j}^{L-1} |t_m| + |c_L| + r of that origin, |t_m| = √(a_m² + d_m²) the DH
+  // translation of frame m+1 in frame m whatever θ, c_L the bounding-sphere centre in the
+  // link frame, r its radius.
+  std::array<double, 8> dh_t{};
+  for (int j = 0; j < 7 && j < p.joint_size(); ++j) {
+    dh_t[j] = std::hypot(p.joint(j).dh_a_m(), p.joint(j).dh_d_m());
+  }
+  for (const auto& g : m.geoms) {
+    for (int j = 0; j < g.link; ++j) {
+      double reach = g.center_L.norm() + g.bound_radius;
+      for (int k = j; k < g.link; ++k) reach += dh_t[k];
+      reach_m_[j] = std::max(reach_m_[j], reach);
+    }
+  }
+}
+
+double TableGuard::displacementBound_m(const Eigen::Matrix<double, 7, 1>& dq) const {
+  double b = 0.0;
+  for (int j = 0; j < 7; ++j) b += reach_m_[j] * std::abs(dq[j]);
+  return b;
 }
 
 TableGuard::~TableGuard() = default;

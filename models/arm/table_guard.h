@@ -78,6 +78,15 @@ class TableGuard {
   /// be reported as lower bounds.
   TableDistance minDistance(const std::array<Eigen::Isometry3d, 8>& X_W, double exact_below_m) const;
 
+  /// An upper bound on how far any point of any geometry moves when the joints move by
+  /// dq (rad), from any configuration: Σ_j R_j |dq_j|, R_j the largest distance from joint
+  /// j's axis any point distal to it can have (the DH offsets down the chain plus the
+  /// geometry's bounding sphere; a point at distance ρ from an axis turned by θ moves at
+  /// most ρ|θ|). Since a distance to the table changes by at most the displacement, a
+  /// configuration whose distance is known to be d at q is at least d − bound at q + dq:
+  /// look-ahead checks can skip configurations that provably stay clear.
+  double displacementBound_m(const Eigen::Matrix<double, 7, 1>& dq_rad) const;
+
   /// Exact FCL distance of every geometry (tests and diagnostics).
   std::vector<double> allDistances(const std::array<Eigen::Isometry3d, 8>& X_W) const;
 
@@ -89,6 +98,7 @@ class TableGuard {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   TableBox table_;
+  std::array<double, 7> reach_m_{};   // R_j of displacementBound_m
 };
 
 }  // namespace ttsim::arm

@@ -69,14 +69,26 @@ double AnalyticPlayer::nextTick_s(double t_s) const {
   return nsToSeconds(((ns + period - 1) / period) * period);
 }
 
-arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q) const {
+arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q, double exact_below_m) const {
   std::array<Eigen::Isometry3d, 8> X;
   chain_.frames(q, X);
-  return guard_->minDistance(X, clearance_m_ + 0.05);
+  return guard_->minDistance(X, exact_below_m);
 }
 
-bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why) const {
-  const arm::TableDistance d = tableDistance(q);
+bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why, ClearRef& last) const {
+  // Moving from last.q to q, no point of the arm moves farther than the displacement bound,
+  // so the distance at q is at least last.distance_m − bound (1 µm spare for FCL's own
+  // accuracy): such configurations pass as the query would pass them.
+  if (last.have &&
+      last.distance_m - guard_->displacementBound_m(q - last.q) >= clearance_m_ + 1e-6) {
+    return true;
+  }
+  // Only the verdict at clearance_m_ matters: minDistance with exact_below = clearance
+  // returns the true minimum whenever it is below it, and a lower bound ≥ it otherwise.
+  const arm::TableDistance d = tableDistance(q, clearance_m_);
+  last.have = true;
+  last.q = q;
+  last.distance_m = d.distance_m;
   if (d.distance_m >= clearance_m_) return true;
   if (why) {
     *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +
@@ -186,7 +198,9 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
     h = attempt == 0 ? planner_.plan(t_hit, p, v, seed, speed_scale_,
-                                     [this](const Vector7d& q) { return tableDistance(q).distance_m; },
+                                     [this](const Vector7d& q) {
+                                       return tableDistance(q, clearance_m_ + 0.05).distance_m;
+                                     },
                                      clearance_m_ + 0.03)
                      : planner_.plan(t_hit, p, v, seed, speed_scale_);
     if (!h.ok) {
@@ -198,9 +212,12 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
       StageTimes st = stages_;
       st.backswing_fraction *= back;
       st.follow_through_s *= ft;
+      ClearRef last;
       stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
                           cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
-                          [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
+                          [this, &last](const Vector7d& q, std::string* w) {
+                            return clearOfTable(q, w, last);
+                          });
       if (stroke) break;
     }
     if (planned_) break;  // re-planning: keep to the committed swivel

@@ -43,8 +43,17 @@ class AnalyticPlayer final : public Component {
  private:
   // `awaited`: a prediction that arrived before the planning horizon, looked at again.
   void onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, bool awaited);
-  bool clearOfTable(const Vector7d& q, std::string* why) const;
-  arm::TableDistance tableDistance(const Vector7d& q) const;
+  // `exact_below_m`: TableGuard::minDistance's (distances above it may be lower bounds).
+  arm::TableDistance tableDistance(const Vector7d& q, double exact_below_m) const;
+  // A stroke's clearance check (planStroke samples it in time order): a configuration whose
+  // distance provably stays above the clearance since the last computed one (the guard's
+  // displacement bound) passes without a distance query; `last` holds that one.
+  struct ClearRef {
+    bool have = false;
+    Vector7d q = Vector7d::Zero();
+    double distance_m = 0.0;   // a lower bound on the distance at q
+  };
+  bool clearOfTable(const Vector7d& q, std::string* why, ClearRef& last) const;
   double nextTick_s(double t_s) const;
 
   proto::AnalyticPlayerConfig cfg_;

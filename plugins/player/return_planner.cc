@@ -39,6 +39,17 @@ bool solveOutgoingVelocity(const FlightModel& m, const Eigen::Vector3d& p0,
                            const Eigen::Vector3d& target, double T, Eigen::Vector3d& v_out) {
   Eigen::Vector3d v = (target - p0) / T;
   v.z() += 0.5 * m.g_mps2 * T;
+  if (m.drag_k_per_m == 0.0) {
+    // Without drag the start is the exact solution; the integrator's landing would only
+    // confirm it up to round-off (RK4 integrates the parabola exactly), so check the closed
+    // form instead: same v_out, same verdict, no flight to integrate.
+    const double T2 = T * T;
+    Eigen::Vector3d p = p0 + v * T;
+    p.z() -= 0.5 * m.g_mps2 * T2;
+    if (!v.allFinite() || !((p - target).norm() < 1e-6)) return false;
+    v_out = v;
+    return true;
+  }
   auto landing = [&](const Eigen::Vector3d& v0) {
     Eigen::Vector3d p = p0, vv = v0;
     fly(m, p, vv, T);
@@ -70,6 +81,27 @@ double heightAtPlane(const FlightModel& m, const Eigen::Vector3d& p0, const Eige
                      double y_plane, double max_s) {
   Eigen::Vector3d p = p0, v = v0;
   const double dir = y_plane < p0.y() ? -1.0 : 1.0;
+  if (m.drag_k_per_m == 0.0) {
+    // Without drag the RK4 steps are the parabola at t_k = k·step (RK4 is exact for it up
+    // to round-off): find the same step by its y alone and interpolate between the same
+    // two step points, without integrating the steps before it.
+    auto at = [&](int k) {
+      const double t = k * m.step_s;
+      Eigen::Vector3d q = p0 + v0 * t;
+      q.z() -= 0.5 * m.g_mps2 * t * t;
+      return q;
+    };
+    int k = 0;
+    for (double t = 0; t < max_s; t += m.step_s) {
+      ++k;
+      if ((p0.y() + v0.y() * (k * m.step_s) - y_plane) * dir >= 0.0) {
+        const Eigen::Vector3d pa = at(k - 1), pb = at(k);
+        const double s = (y_plane - pa.y()) / (pb.y() - pa.y());
+        return pa.z() + s * (pb.z() - pa.z());
+      }
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  }
   for (double t = 0; t < max_s; t += m.step_s) {
     const Eigen::Vector3d pa = p;
     rk4(m, p, v, m.step_s);

@@ -46,6 +46,31 @@ TEST(ReturnPlanner, HeightAtPlaneOfAParabola) {
   EXPECT_NEAR(z, 0.5 - 0.5 * m.g_mps2 * 0.0625, 1e-4);  // linear interpolation in a 2 ms step
 }
 
+// The drag-free closed forms against the integrator they replace (a drag of 1e-14 1/m
+// takes the RK4 path and changes the flight by far less than 1e-9 m).
+TEST(ReturnPlanner, DragFreeClosedFormsAgreeWithTheIntegrator) {
+  FlightModel closed, integrated;
+  closed.drag_k_per_m = 0.0;
+  integrated.drag_k_per_m = 1e-14;
+  const Eigen::Vector3d p0(0.05, 0.0, -0.4), target(0.1, -2.3, -0.89);
+  for (double T : {0.45, 0.5, 0.75, 1.0}) {
+    Eigen::Vector3d v_c, v_i;
+    ASSERT_TRUE(solveOutgoingVelocity(closed, p0, target, T, v_c)) << T;
+    ASSERT_TRUE(solveOutgoingVelocity(integrated, p0, target, T, v_i)) << T;
+    EXPECT_LT((v_c - v_i).norm(), 1e-9) << T;
+    for (double y : {-0.3, -1.67, -2.2}) {
+      const double z_c = heightAtPlane(closed, p0, v_c, y, T + 0.1);
+      const double z_i = heightAtPlane(integrated, p0, v_c, y, T + 0.1);
+      EXPECT_NEAR(z_c, z_i, 1e-9) << T << " " << y;
+    }
+    // Not reached within max_s: both NaN.
+    EXPECT_TRUE(std::isnan(heightAtPlane(closed, p0, v_c, -2.2, 0.05)));
+    EXPECT_TRUE(std::isnan(heightAtPlane(integrated, p0, v_c, -2.2, 0.05)));
+  }
+  // Moving away from the plane: never crosses.
+  EXPECT_TRUE(std::isnan(heightAtPlane(closed, p0, Eigen::Vector3d(0, 1, 1), -1.0, 2.0)));
+}
+
 TEST(ReturnPlanner, RacketLawInvertsExactly) {
   const double eps = 0.78;
   const Eigen::Vector3d v_in(-0.4, 3.9, -0.2);
