@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -12,11 +13,17 @@ namespace ttsim::estimation {
 BallDynamics::BallDynamics(const proto::BallEstimatorConfig& config) : c_(config) {}
 
 Vector6d BallDynamics::step(const Vector6d& x, double h) const {
+  const double k = c_.drag_k_per_m();
   auto f = [&](const Vector6d& s) {
     Vector6d d;
     const Eigen::Vector3d v = s.tail<3>();
     d.head<3>() = v;
-    d.tail<3>() = Eigen::Vector3d(0, 0, -c_.gravity_mps2()) - c_.drag_k_per_m() * v.norm() * v;
+    if (k == 0.0 && v.allFinite()) {
+      // (0, 0, −g) − 0·‖v‖·v is exactly (0, 0, −g) for finite v (0 − ±0 = +0): skip the norm.
+      d.tail<3>() = Eigen::Vector3d(0, 0, -c_.gravity_mps2());
+    } else {
+      d.tail<3>() = Eigen::Vector3d(0, 0, -c_.gravity_mps2()) - k * v.norm() * v;
+    }
     return d;
   };
   const Vector6d k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
@@ -53,7 +60,52 @@ Vector6d BallDynamics::propagate(const Vector6d& x, double dt) const {
   return s;
 }
 
+bool BallDynamics::propagateToPlaneDragFree(Vector6d& x, double y_plane, double max_time,
+                                            double& t) const {
+  const double g = c_.gravity_mps2();
+  const double z_c = c_.table_z_top_m() + c_.ball_radius_m();
+  const double z_fall = c_.table_z_top_m() - 1.0;
+  // The later root of z + v_z τ − ½ g τ² = level (descending through it); +inf if never.
+  auto descend = [g](double z, double vz, double level) {
+    const double disc = vz * vz + 2.0 * g * (z - level);
+    if (!(disc >= 0.0)) return std::numeric_limits<double>::infinity();
+    return (vz + std::sqrt(disc)) / g;
+  };
+  t = 0.0;
+  if (x[1] >= y_plane) return false;
+  for (int bounce = 0; bounce <= 16; ++bounce) {
+    const Eigen::Vector3d p = x.head<3>(), v = x.tail<3>();
+    if (!(v.y() > 0.0)) return false;   // y is linear: it never gets there
+    const double to_plane = (y_plane - p.y()) / v.y();
+    double to_table = std::numeric_limits<double>::infinity();
+    if (p.z() >= z_c) {
+      const double tc = descend(p.z(), v.z(), z_c);
+      const double xc = p.x() + v.x() * tc, yc = p.y() + v.y() * tc;
+      if (std::abs(xc) <= c_.table_half_width_m() && yc <= c_.table_y_near_m() &&
+          yc >= c_.table_y_far_m()) {
+        to_table = tc;
+      }
+    }
+    const double tau = std::min(to_plane, to_table);
+    if (descend(p.z(), v.z(), z_fall) < tau || t + tau > max_time) return false;
+    x.head<3>() = p + v * tau;
+    x[2] -= 0.5 * g * tau * tau;
+    x[5] = v.z() - g * tau;
+    t += tau;
+    if (to_plane <= to_table) {
+      x[1] = y_plane;
+      return true;
+    }
+    x[2] = z_c;
+    x[3] *= c_.table_tangential();
+    x[4] *= c_.table_tangential();
+    x[5] = -c_.table_restitution() * x[5];
+  }
+  return false;   // still bouncing: the ball rolls on the table
+}
+
 bool BallDynamics::propagateToPlane(Vector6d& x, double y_plane, double max_time, double& t) const {
+  if (c_.drag_k_per_m() == 0.0) return propagateToPlaneDragFree(x, y_plane, max_time, t);
   t = 0.0;
   const double h = c_.step_s();
   if (x[1] >= y_plane) return false;

@@ -37,12 +37,16 @@ class BallDynamics {
   Vector6d propagate(const Vector6d& x, double dt_s) const;
   /// Propagate until p_y reaches `y_plane` moving towards +y; returns false if not reached
   /// within max_time_s or the ball falls below the table top beyond the table. On success
-  /// x is the state at the crossing and t_s the elapsed time.
+  /// x is the state at the crossing and t_s the elapsed time. Without drag (drag_k_per_m 0)
+  /// in closed form: parabolas between the exact table contacts, the crossing where the
+  /// linear y meets the plane (RK4 integrates the parabola exactly, so the steps would only
+  /// approximate the contact and crossing times the closed form solves).
   bool propagateToPlane(Vector6d& x, double y_plane_m, double max_time_s, double& t_s) const;
   const proto::BallEstimatorConfig& config() const { return c_; }
 
  private:
   Vector6d step(const Vector6d& x, double h) const;
+  bool propagateToPlaneDragFree(Vector6d& x, double y_plane_m, double max_time_s, double& t_s) const;
   Vector6d bounceIfNeeded(const Vector6d& before, const Vector6d& after, double h) const;
   proto::BallEstimatorConfig c_;
 };

@@ -59,6 +59,49 @@ TEST(BallEkf, NoiseFreeFramesOfItsOwnModelArePredictedToMillimetres) {
 }
 
 // Outliers are gated; a gap starts a new ball.
+// Without drag the predictor flies in closed form; the RK4 steps (a drag of 1e-14 1/m takes
+// that path and changes a 1 s flight by far less than a nanometre) must agree with it: through
+// the bounce, past the table's end without one, and not at all when the ball flies away.
+TEST(BallDynamics, DragFreeClosedFormAgreesWithTheIntegrator) {
+  proto::BallEstimatorConfig c;
+  c.set_table_z_top_m(-0.91);
+  c.set_table_y_near_m(-0.3);
+  c.set_table_y_far_m(-3.04);
+  c.set_table_half_width_m(0.7625);
+  c.set_drag_k_per_m(0.0);
+  const BallDynamics closed(c);
+  c.set_drag_k_per_m(1e-14);
+  const BallDynamics integrated(c);
+  struct Case {
+    Vector6d x;
+    bool reaches;
+  };
+  std::vector<Case> cases;
+  Vector6d x;
+  x << 0.1, -3.2, -0.6, -0.3, 4.5, 1.0;          // bounces on the robot's half
+  cases.push_back({x, true});
+  x << -0.2, -2.9, -0.5, 0.25, 5.5, 0.4;         // a faster one, bouncing farther
+  cases.push_back({x, true});
+  x << 0.0, -1.0, -0.3, 0.0, 6.0, 1.5;           // reaches the plane before the table
+  cases.push_back({x, true});
+  x << 1.2, -2.5, -0.6, 0.3, 3.0, 0.5;           // beside the table: no bounce, falls
+  cases.push_back({x, false});
+  x << 0.0, -2.0, -0.6, 0.0, -3.0, 0.5;          // flies away from the plane
+  cases.push_back({x, false});
+  for (const Case& k : cases) {
+    Vector6d a = k.x, b = k.x;
+    double ta = 0.0, tb = 0.0;
+    const bool ra = closed.propagateToPlane(a, -0.2, 2.0, ta);
+    const bool rb = integrated.propagateToPlane(b, -0.2, 2.0, tb);
+    ASSERT_EQ(ra, k.reaches) << k.x.transpose();
+    ASSERT_EQ(rb, k.reaches) << k.x.transpose();
+    if (!k.reaches) continue;
+    EXPECT_NEAR(a[1], -0.2, 1e-12);
+    EXPECT_LT((a - b).norm(), 1e-6) << k.x.transpose() << "\n" << a.transpose() << "\n" << b.transpose();
+    EXPECT_NEAR(ta, tb, 1e-7);
+  }
+}
+
 TEST(BallEkf, GatesOutliersAndResetsOnANewBall) {
   proto::BallEstimatorConfig c;
   BallDynamics dyn(c);
