@@ -245,6 +245,7 @@ void SimulatedArm::resetTrial(const Eigen::Ref<const Vector7d>& q0) {
   pending_ = false;
   pending_trajectory_.reset();
   tp_ns_ = t0_ns_ = t1_ns_ = 0;
+  racket_memo_size_ = racket_memo_next_ = 0;
   qp_ = q0_ = q1_ = q0;
   qdp_.setZero();
   qd0_.setZero();
@@ -436,6 +437,7 @@ void SimulatedArm::advancePeriod() {
     faults_ |= kFaultMissedTick;
     ++loop_.missed_ticks;
   }
+  racket_memo_size_ = racket_memo_next_ = 0;
   tp_ns_ = t0_ns_;
   qp_ = q0_;
   qdp_ = qd0_;
@@ -462,6 +464,18 @@ RacketState SimulatedArm::racketAt(double t_s) const {
                             " s outside the last two steps [" + std::to_string(tp) + ", " +
                             std::to_string(t1) + "] s");
   }
+  for (int i = 0; i < racket_memo_size_; ++i) {
+    if (racket_memo_[i].t_s == t_s) return racket_memo_[i].racket;
+  }
+  const RacketState r = racketInWindow(t_s);
+  racket_memo_[racket_memo_next_] = RacketMemo{t_s, r};
+  racket_memo_next_ = (racket_memo_next_ + 1) % static_cast<int>(racket_memo_.size());
+  racket_memo_size_ = std::min(racket_memo_size_ + 1, static_cast<int>(racket_memo_.size()));
+  return r;
+}
+
+RacketState SimulatedArm::racketInWindow(double t_s) const {
+  const double tp = nsToSeconds(tp_ns_), t0 = nsToSeconds(t0_ns_), t1 = nsToSeconds(t1_ns_);
   // The step containing t_s: the last one, or the one before it.
   const bool previous = t_s < t0 && t0_ns_ > tp_ns_;
   const double a = previous ? tp : t0, b = previous ? t0 : t1;

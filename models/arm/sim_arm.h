@@ -21,6 +21,7 @@
 // is skipped without integrating (skip_at_rest).
 #pragma once
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -96,6 +97,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   /// Racket state at joint state (q, q̇) by the DH chain and the geometric Jacobian
   /// (what racketAt evaluates; equals WamPlant::racketState to round-off).
   RacketState racketFromJoints(const Vector7d& q, const Vector7d& qd) const;
+  RacketState racketInWindow(double t_s) const;   // racketAt without the memo
 
   // --- Driving without an engine (tests, benchmarks) ---
   /// Start a trial at time 0 from `q0` at rest (no tick scheduled).
@@ -150,6 +152,14 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   Vector7d pending_torque_ = Vector7d::Zero();
   // The last integrated step.
   TimeNs tp_ns_ = 0, t0_ns_ = 0, t1_ns_ = 0;   // previous step [tp, t0], last step [t0, t1]
+  // racketAt's last answers within the current two steps (the ball asks for the same times
+  // again: its root functions and its contact audit); cleared whenever the steps change.
+  struct RacketMemo {
+    double t_s = 0.0;
+    RacketState racket;
+  };
+  mutable std::array<RacketMemo, 4> racket_memo_{};
+  mutable int racket_memo_size_ = 0, racket_memo_next_ = 0;
   Vector7d qp_ = Vector7d::Zero(), qdp_ = Vector7d::Zero();  // state at tp
   Vector7d q0_ = Vector7d::Zero(), qd0_ = Vector7d::Zero(), q1_ = Vector7d::Zero(),
            qd1_ = Vector7d::Zero();

@@ -153,6 +153,43 @@ TEST(TableGuard, TableFromTheScenarioWorldAndExactDistances) {
   EXPECT_LE(d.distance_m, *std::min_element(all.begin(), all.end()) + 1e-9);
 }
 
+// The displacement bound (what lets a stroke check skip configurations) covers the change
+// of every geometry's exact distance to the table, for joint moves small and large.
+TEST(TableGuard, DisplacementBoundCoversEveryDistanceChange) {
+  proto::World w;
+  w.set_base_height_m(1.67);
+  w.mutable_table()->set_distance_m(0.3);
+  w.mutable_table()->set_height_m(0.76);
+  const TableGuard guard(wam7wParams(), tableBoxFromWorld(w));
+  const DhChain chain(wam7wParams());
+  std::mt19937_64 rng(5);
+  int moved = 0;
+  for (double scale : {0.01, 0.1, 0.5}) {
+    std::uniform_real_distribution<double> u(-scale, scale);
+    for (int n = 0; n < 60; ++n) {
+      const Vector7d q = randomQ(rng);
+      Vector7d dq;
+      for (int i = 0; i < kDof; ++i) dq[i] = u(rng);
+      std::array<Eigen::Isometry3d, 8> X0, X1;
+      chain.frames(q, X0);
+      chain.frames(q + dq, X1);
+      const auto d0 = guard.allDistances(X0), d1 = guard.allDistances(X1);
+      const double bound = guard.displacementBound_m(dq);
+      for (std::size_t g = 0; g < d0.size(); ++g) {
+        // Distances clamp at 0 in contact, which only shrinks the change.
+        EXPECT_LE(std::abs(d1[g] - d0[g]), bound + 1e-6) << guard.geometryName(static_cast<int>(g));
+        if (std::abs(d1[g] - d0[g]) > 1e-3) ++moved;
+      }
+      // A single joint: the racket's frame origin moves no farther than the bound either.
+      Vector7d one = Vector7d::Zero();
+      one[0] = dq[0];
+      chain.frames(q + one, X1);
+      EXPECT_LE((X1[7].translation() - X0[7].translation()).norm(), guard.displacementBound_m(one) + 1e-12);
+    }
+  }
+  EXPECT_GT(moved, 100);   // the moves did change the distances
+}
+
 TEST(WamPlant, FixedStepMustDivideThePeriod) {
   PlantOptions o;
   o.fixed_step_s = 0.0015;
