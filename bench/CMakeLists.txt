@@ -1,4 +1,4 @@
-foreach(sub engine ball arm primitives)
+foreach(sub engine ball arm primitives trial)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -1,0 +1,126 @@
+// Cost of one full trial (serve to landing) — issue 6's benchmark.
+//
+// Each iteration runs the first kTrials trials of a study in memory (no output files) with
+// the app's own SimulationBuilder, so it measures exactly what `ttsim run` runs:
+//   BM_Baseline_OracleNoPlayer  launcher, ball, referee, the oracle's prediction, the arm
+//                               at rest (skipped) and no player: the world's own cost
+//   BM_OraclePlayer             + the analytic player striking with the simulated arm
+//                               (predictions from the oracle: no cameras, no EKF)
+//   BM_FullDefault              the embedded default scenario, as `ttsim run`: cameras
+//                               60 Hz, ball_ekf, analytic_player, arm, landing_map, tracer
+// Figures, on this thread's CPU time (the cost on one core, whatever else runs):
+//   x_realtime         simulated seconds per CPU second
+//   ms_per_trial       CPU milliseconds per trial
+//   vs_baseline        CPU time per trial / that of BM_Baseline_OracleNoPlayer, timed in
+//                      the same run (best of 3): what the robot's side costs on top of the
+//                      world's
+//   sim_s_per_trial    simulated seconds per trial (trials with a return last longer)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <ctime>
+#include <string>
+
+#include "apps/builder.h"
+#include "engine/scenario.h"
+#include "engine/study.h"
+
+namespace ttsim {
+namespace {
+
+constexpr std::uint32_t kTrials = 10;
+
+double threadCpu_s() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+const char* kBaseline = R"(schema_version: 1
+name: "bench-baseline"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+study { phase { name: "main" trials: 100 } }
+)";
+
+const char* kOraclePlayer = R"(schema_version: 1
+name: "bench-oracle-player"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+study { phase { name: "main" trials: 100 } }
+plugin { name: "player" type: "analytic_player" config: "drag_k_per_m: 0" }
+)";
+
+struct Run {
+  double cpu_s = 0.0, sim_s = 0.0;
+  double success = 0.0;
+};
+
+Run runOnce(const LoadedScenario& sc) {
+  StudyOptions o;
+  o.seed = 1;
+  o.max_trials = kTrials;
+  const double t0 = threadCpu_s();
+  const StudyResult r = runStudy(sc, app::simulationBuilder(), o);
+  Run out;
+  out.cpu_s = threadCpu_s() - t0;
+  out.sim_s = r.summary.sim_time_s();
+  out.success = r.summary.success_rate();
+  return out;
+}
+
+const LoadedScenario& scenario(const char* text) {
+  static const LoadedScenario base = loadScenarioText(kBaseline, "baseline.pbtxt", app::validationEnv());
+  static const LoadedScenario player =
+      loadScenarioText(kOraclePlayer, "oracle-player.pbtxt", app::validationEnv());
+  static const LoadedScenario full = loadDefaultScenario(app::validationEnv());
+  if (text == kBaseline) return base;
+  if (text == kOraclePlayer) return player;
+  return full;
+}
+
+// CPU seconds per trial of the baseline, best of 3, timed once in this run.
+double baselinePerTrial_s() {
+  static const double b = [] {
+    double best = 1e9;
+    for (int rep = 0; rep < 3; ++rep) best = std::min(best, runOnce(scenario(kBaseline)).cpu_s);
+    return best / kTrials;
+  }();
+  return b;
+}
+
+void bench(benchmark::State& state, const char* text) {
+  const double base = baselinePerTrial_s();
+  const LoadedScenario& sc = scenario(text);
+  double cpu = 0.0, sim = 0.0, success = 0.0;
+  int n = 0;
+  for (auto _ : state) {
+    const Run r = runOnce(sc);
+    cpu += r.cpu_s;
+    sim += r.sim_s;
+    success = r.success;
+    ++n;
+  }
+  const double per_trial = cpu / (n * kTrials);
+  state.counters["x_realtime"] = sim / cpu;
+  state.counters["ms_per_trial"] = 1e3 * per_trial;
+  state.counters["vs_baseline"] = per_trial / base;
+  state.counters["sim_s_per_trial"] = sim / (n * kTrials);
+  state.counters["success_rate"] = success;
+}
+
+void BM_Baseline_OracleNoPlayer(benchmark::State& s) { bench(s, kBaseline); }
+void BM_OraclePlayer(benchmark::State& s) { bench(s, kOraclePlayer); }
+void BM_FullDefault(benchmark::State& s) { bench(s, nullptr); }
+BENCHMARK(BM_Baseline_OracleNoPlayer)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_OraclePlayer)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_FullDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+}  // namespace ttsim
+
+BENCHMARK_MAIN();
