@@ -458,7 +458,7 @@ void SimulatedArm::advancePeriod() {
 }
 
 RacketState SimulatedArm::racketAt(double t_s) const {
-  const double tp = nsToSeconds(tp_ns_), t0 = nsToSeconds(t0_ns_), t1 = nsToSeconds(t1_ns_);
+  const double tp = nsToSeconds(tp_ns_), t1 = nsToSeconds(t1_ns_);
   if (t_s < tp - 1e-9 || t_s > t1 + 1e-9) {
     throw std::out_of_range("SimulatedArm::racketAt: t = " + std::to_string(t_s) +
                             " s outside the last two steps [" + std::to_string(tp) + ", " +
