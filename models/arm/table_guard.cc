@@ -108,22 +108,12 @@ TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
     dh_t[j] = std::hypot(p.joint(j).dh_a_m(), p.joint(j).dh_d_m());
   }
   for (const auto& g : m.geoms) {
-    std::array<double, 7> own{};
     for (int j = 0; j < g.link; ++j) {
       double reach = g.center_L.norm() + g.bound_radius;
       for (int k = j; k < g.link; ++k) reach += dh_t[k];
-      own[j] = reach;
       reach_m_[j] = std::max(reach_m_[j], reach);
     }
-    geometry_reach_m_.push_back(own);
   }
-}
-
-double TableGuard::displacementBound_m(const Eigen::Matrix<double, 7, 1>& dq, int geometry) const {
-  const std::array<double, 7>& r = geometry_reach_m_.at(geometry);
-  double b = 0.0;
-  for (int j = 0; j < 7; ++j) b += r[j] * std::abs(dq[j]);
-  return b;
 }
 
 double TableGuard::displacementBound_m(const Eigen::Matrix<double, 7, 1>& dq) const {
@@ -179,7 +169,7 @@ int TableGuard::geometryCount() const { return static_cast<int>(impl_->geoms.siz
 const std::string& TableGuard::geometryName(int index) const { return impl_->geoms.at(index).name; }
 
 TableDistance TableGuard::minDistance(const std::array<Eigen::Isometry3d, 8>& X_W,
-                                      double exact_below_m, double* lower_bounds) const {
+                                      double exact_below_m) const {
   const Impl& m = *impl_;
   TableDistance best;
   best.distance_m = std::numeric_limits<double>::infinity();
@@ -187,14 +177,12 @@ TableDistance TableGuard::minDistance(const std::array<Eigen::Isometry3d, 8>& X_
     const auto& g = m.geoms[k];
     const Eigen::Isometry3d& X_WL = X_W[g.link];
     const double bound = m.pointBox(X_WL * g.center_L) - g.bound_radius;
-    if (lower_bounds) lower_bounds[k] = bound;
     if (bound >= best.distance_m) continue;  // cannot beat the best so far
     if (bound > exact_below_m) {
       best = TableDistance{bound, k, false};
       continue;
     }
     const double d = m.exact(g, X_WL);
-    if (lower_bounds) lower_bounds[k] = d;
     if (d < best.distance_m) best = TableDistance{d, k, true};
   }
   return best;

@@ -76,10 +76,7 @@ class TableGuard {
   /// Minimum distance over all geometries, given the link frames in W
   /// (X_W[i] = link i's frame, i = 1..7; X_W[0] unused). Distances above exact_below_m may
   /// be reported as lower bounds.
-  /// With `lower_bounds` (geometryCount() entries): each geometry's own lower bound on its
-  /// distance (exact where FCL ran, else its bounding-sphere bound).
-  TableDistance minDistance(const std::array<Eigen::Isometry3d, 8>& X_W, double exact_below_m,
-                            double* lower_bounds = nullptr) const;
+  TableDistance minDistance(const std::array<Eigen::Isometry3d, 8>& X_W, double exact_below_m) const;
 
   /// An upper bound on how far any point of any geometry moves when the joints move by
   /// dq (rad), from any configuration: Σ_j R_j |dq_j|, R_j the largest distance from joint
@@ -89,8 +86,6 @@ class TableGuard {
   /// configuration whose distance is known to be d at q is at least d − bound at q + dq:
   /// look-ahead checks can skip configurations that provably stay clear.
   double displacementBound_m(const Eigen::Matrix<double, 7, 1>& dq_rad) const;
-  /// The same for one geometry (only the joints before its link move it).
-  double displacementBound_m(const Eigen::Matrix<double, 7, 1>& dq_rad, int geometry) const;
 
   /// Exact FCL distance of every geometry (tests and diagnostics).
   std::vector<double> allDistances(const std::array<Eigen::Isometry3d, 8>& X_W) const;
@@ -104,7 +99,6 @@ class TableGuard {
   std::unique_ptr<Impl> impl_;
   TableBox table_;
   std::array<double, 7> reach_m_{};   // R_j of displacementBound_m
-  std::vector<std::array<double, 7>> geometry_reach_m_;   // R_j per geometry (0 beyond its link)
 };
 
 }  // namespace ttsim::arm

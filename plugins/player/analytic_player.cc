@@ -69,32 +69,26 @@ double AnalyticPlayer::nextTick_s(double t_s) const {
   return nsToSeconds(((ns + period - 1) / period) * period);
 }
 
-arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q, double exact_below_m,
-                                                 double* lower_bounds) const {
+arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q, double exact_below_m) const {
   std::array<Eigen::Isometry3d, 8> X;
   chain_.frames(q, X);
-  return guard_->minDistance(X, exact_below_m, lower_bounds);
+  return guard_->minDistance(X, exact_below_m);
 }
 
 bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why, ClearRef& last) const {
-  // Moving from last.q to q, no point of a geometry moves farther than its displacement
-  // bound, so its distance at q is at least its lower bound at last.q minus that (1 µm spare
-  // for FCL's own accuracy): if that clears every geometry, the query would pass q too.
-  if (last.have) {
-    const Vector7d dq = q - last.q;
-    bool clear = true;
-    for (std::size_t k = 0; k < last.lower_m.size() && clear; ++k) {
-      clear = last.lower_m[k] - guard_->displacementBound_m(dq, static_cast<int>(k)) >=
-              clearance_m_ + 1e-6;
-    }
-    if (clear) return true;
+  // Moving from last.q to q, no point of the arm moves farther than the displacement bound,
+  // so the distance at q is at least last.distance_m − bound (1 µm spare for FCL's own
+  // accuracy): such configurations pass as the query would pass them.
+  if (last.have &&
+      last.distance_m - guard_->displacementBound_m(q - last.q) >= clearance_m_ + 1e-6) {
+    return true;
   }
   // Only the verdict at clearance_m_ matters: minDistance with exact_below = clearance
   // returns the true minimum whenever it is below it, and a lower bound ≥ it otherwise.
-  last.lower_m.resize(static_cast<std::size_t>(guard_->geometryCount()));
-  const arm::TableDistance d = tableDistance(q, clearance_m_, last.lower_m.data());
+  const arm::TableDistance d = tableDistance(q, clearance_m_);
   last.have = true;
   last.q = q;
+  last.distance_m = d.distance_m;
   if (d.distance_m >= clearance_m_) return true;
   if (why) {
     *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +

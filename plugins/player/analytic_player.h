@@ -18,7 +18,6 @@
 
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "engine/plugin_registry.h"
 #include "estimation.pb.h"
@@ -45,15 +44,14 @@ class AnalyticPlayer final : public Component {
   // `awaited`: a prediction that arrived before the planning horizon, looked at again.
   void onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, bool awaited);
   // `exact_below_m`: TableGuard::minDistance's (distances above it may be lower bounds).
-  arm::TableDistance tableDistance(const Vector7d& q, double exact_below_m,
-                                   double* lower_bounds = nullptr) const;
+  arm::TableDistance tableDistance(const Vector7d& q, double exact_below_m) const;
   // A stroke's clearance check (planStroke samples it in time order): a configuration whose
   // distance provably stays above the clearance since the last computed one (the guard's
   // displacement bound) passes without a distance query; `last` holds that one.
   struct ClearRef {
     bool have = false;
     Vector7d q = Vector7d::Zero();
-    std::vector<double> lower_m;   // per geometry: a lower bound on its distance at q
+    double distance_m = 0.0;   // a lower bound on the distance at q
   };
   bool clearOfTable(const Vector7d& q, std::string* why, ClearRef& last) const;
   double nextTick_s(double t_s) const;

@@ -176,11 +176,8 @@ TEST(TableGuard, DisplacementBoundCoversEveryDistanceChange) {
       const auto d0 = guard.allDistances(X0), d1 = guard.allDistances(X1);
       const double bound = guard.displacementBound_m(dq);
       for (std::size_t g = 0; g < d0.size(); ++g) {
-        // Distances clamp at 0 in contact, which only shrinks the change. Each geometry's
-        // own bound (only the joints before its link move it) is within the overall one.
-        const double own = guard.displacementBound_m(dq, static_cast<int>(g));
-        EXPECT_LE(own, bound);
-        EXPECT_LE(std::abs(d1[g] - d0[g]), own + 1e-6) << guard.geometryName(static_cast<int>(g));
+        // Distances clamp at 0 in contact, which only shrinks the change.
+        EXPECT_LE(std::abs(d1[g] - d0[g]), bound + 1e-6) << guard.geometryName(static_cast<int>(g));
         if (std::abs(d1[g] - d0[g]) > 1e-3) ++moved;
       }
       // A single joint: the racket's frame origin moves no farther than the bound either.
