@@ -25,6 +25,8 @@ Figure sources (the "source" object of a figure):
    "reduce": "mean"|"max"|"last"}          with build/bin/viewer_log_dump
   {"result": "momp.mix_error_rad_s"}      a field of the seed's result.json (primitive studies)
   "scale": S multiplies the value (100 for percentages).
+A study's "curve_metric" (with "curve_phase") draws the learning curve from that per-trial metric
+instead of the referee's success.
 """
 import argparse
 import csv
@@ -130,7 +132,7 @@ def write_curve(study_dir, per_seed_trials, blocks):
     size = max(1, n // blocks)
     points = []
     for start in range(0, n - size + 1, size):
-        vals = [100.0 * sum(int(r["success"]) for r in t[start:start + size]) / size
+        vals = [100.0 * sum(float(r["success"]) for r in t[start:start + size]) / size
                 for t in per_seed_trials]
         m, h = mean_ci(vals)
         points.append((start + size / 2.0, m, h, per_seed_trials[0][start]["phase"]))
@@ -218,7 +220,18 @@ def main():
             for fig in st["figures"]:
                 lines.append("| %s | %s | %s | no finished seed in %s | %s |" % (sid, st["title"], fig["label"], study_dir, fig["paper"]))
             continue
-        if all(trials):
+        if all(trials) and st.get("curve_metric"):
+            # The curve of an agent's per-trial metric (e.g. crkr.hit) over one phase instead of
+            # the referee's success.
+            curves = []
+            for tr, d in zip(trials, dirs):
+                m = trial_metrics(d)
+                curves.append([{"phase": r["phase"], "success": m[int(r["trial"])][st["curve_metric"]]}
+                               for r in tr if r["phase"] == st.get("curve_phase", r["phase"])
+                               and st["curve_metric"] in m.get(int(r["trial"]), {})])
+            if all(curves):
+                write_curve(study_dir, curves, st.get("curve_blocks", 30))
+        elif all(trials):
             write_curve(study_dir, trials, st.get("curve_blocks", 30))
         for fig in st["figures"]:
             try:

@@ -2,5 +2,6 @@
 add_library(ttsim_plugins_builtin STATIC
   builtin.cc
   landing_map.cc)
-target_link_libraries(ttsim_plugins_builtin PUBLIC ttsim_engine ttsim_world ttsim_estimation ttsim_player)
+target_link_libraries(ttsim_plugins_builtin PUBLIC ttsim_engine ttsim_world ttsim_estimation ttsim_player
+  ttsim_crkr_agent)
 ttsim_warnings(ttsim_plugins_builtin)

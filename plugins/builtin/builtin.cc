@@ -1,6 +1,7 @@
 #include "plugins/builtin/builtin.h"
 
 #include "plugins/builtin/landing_map.h"
+#include "plugins/crkr_agent/crkr_agent.h"
 #include "plugins/estimation/ball_estimator.h"
 #include "plugins/player/analytic_player.h"
 
@@ -11,6 +12,7 @@ void registerBuiltins(PluginRegistry& r) {
         [](const PluginArgs& a) { return std::make_unique<LandingMap>(a); });
   estimation::registerEstimationPlugins(r);
   player::registerPlayerPlugins(r);
+  crkr_agent::registerCrkrAgentPlugins(r);
 }
 
 const PluginRegistry& builtinRegistry() {

@@ -1,0 +1,398 @@
+#include "plugins/crkr_agent/crkr_agent.h"
+
+#include <google/protobuf/text_format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "learning.pb.h"
+#include "models/arm/arm_params.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
+#include "plugins/learning/agent_state.h"
+
+namespace ttsim::crkr_agent {
+namespace {
+
+constexpr int kStateDim = 6, kDeltaDim = 15;
+
+Vector7d restOf(const proto::ArmParams& p) {
+  Vector7d q;
+  for (int i = 0; i < 7; ++i) q[i] = p.rest_q_rad(i);
+  return q;
+}
+
+Vector7d qdMaxOf(const proto::ArmParams& p) {
+  Vector7d q;
+  for (int i = 0; i < 7; ++i) q[i] = p.joint(i).velocity_max_radps();
+  return q;
+}
+
+// The court as the robot knows it (the task's geometry, as the analytic player has it).
+player::CourtModel courtOf(const proto::Scenario& s, const proto::AnalyticPlayerConfig& c) {
+  const auto& t = s.world().table();
+  const double y_near = -t.distance_m(), y_far = y_near - t.length_m();
+  const double z_top = t.height_m() - s.world().base_height_m();
+  player::CourtModel m;
+  m.net_y_m = 0.5 * (y_near + y_far);
+  m.net_top_z_m = z_top + t.net_height_m();
+  const double x = c.has_target_x_m() ? c.target_x_m()
+                   : s.referee().has_target_x_m() ? s.referee().target_x_m() : 0.0;
+  const double y = c.has_target_y_m() ? c.target_y_m()
+                   : s.referee().has_target_y_m() ? s.referee().target_y_m()
+                                                  : 0.5 * (m.net_y_m + y_far);
+  m.target_W = {x, y, z_top + c.ball_radius_m()};
+  return m;
+}
+
+[[noreturn]] void bad(const std::string& field, double value, const std::string& expected) {
+  std::ostringstream o;
+  o << "crkr_player config: " << field << " = " << value << ": expected " << expected;
+  throw std::invalid_argument(o.str());
+}
+
+void positive(const std::string& field, double value) {
+  if (!(value > 0.0) || !std::isfinite(value)) bad(field, value, "a finite value > 0");
+}
+
+void accel(const player::FlightModel& m, const Eigen::Vector3d& v, Eigen::Vector3d& a) {
+  a = -m.drag_k_per_m * v.norm() * v;
+  a.z() -= m.g_mps2;
+}
+
+}  // namespace
+
+double trialCost(const proto::CrkrAgentConfig& c, double distance_m) {
+  const double d = std::max(distance_m, c.cost_floor_m()) / c.cost_distance_m();
+  return d * d;
+}
+
+void flyBy(const player::FlightModel& model, Eigen::Vector3d& p, Eigen::Vector3d& v, double dt_s) {
+  const int n = std::max(1, static_cast<int>(std::ceil(std::abs(dt_s) / model.step_s)));
+  const double h = dt_s / n;
+  Eigen::Vector3d a1, a2, a3, a4;
+  for (int i = 0; i < n; ++i) {
+    accel(model, v, a1);
+    const Eigen::Vector3d v2 = v + 0.5 * h * a1;
+    accel(model, v2, a2);
+    const Eigen::Vector3d v3 = v + 0.5 * h * a2;
+    accel(model, v3, a3);
+    const Eigen::Vector3d v4 = v + h * a3;
+    accel(model, v4, a4);
+    p += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
+    v += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  }
+}
+
+bool crossPlaneY(const player::FlightModel& model, Eigen::Vector3d p, Eigen::Vector3d v, double t_s,
+                 double plane_y_m, Vector6d& s, double& t_cross_s) {
+  if (std::abs(v.y()) < 1e-9) return false;
+  // Steps towards the plane until it is passed, then Newton on y(t) within the last step.
+  const double dir = (plane_y_m - p.y()) * v.y() >= 0.0 ? 1.0 : -1.0;
+  const double h = dir * model.step_s;
+  double t = t_s;
+  for (int i = 0; i < 1000; ++i) {
+    if ((plane_y_m - p.y()) * dir * v.y() <= 0.0) break;
+    flyBy(model, p, v, h);
+    t += h;
+    if (i == 999) return false;
+  }
+  for (int it = 0; it < 4; ++it) {
+    const double dt = (plane_y_m - p.y()) / v.y();
+    flyBy(model, p, v, dt);
+    t += dt;
+  }
+  s << p, v;
+  t_cross_s = t;
+  return true;
+}
+
+proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
+  proto::CrkrAgentConfig c = config;
+  if (c.estimate_topic().empty()) throw std::invalid_argument("crkr_player config: estimate_topic is empty: expected a topic name");
+  if (c.demonstration_phase().empty())
+    throw std::invalid_argument("crkr_player config: demonstration_phase is empty: expected a study phase name");
+  positive("ridge", c.ridge());
+  if (c.kernel_length_scale_size() == 0) {
+    for (double l : {0.3, 0.3, 0.2, 0.6, 1.0, 1.0}) c.add_kernel_length_scale(l);
+  }
+  if (c.kernel_length_scale_size() != kStateDim)
+    bad("kernel_length_scale (count)", c.kernel_length_scale_size(), "6 values (p and v at the net)");
+  for (int i = 0; i < kStateDim; ++i)
+    positive("kernel_length_scale[" + std::to_string(i) + "]", c.kernel_length_scale(i));
+  positive("exploration_q_rad", c.exploration_q_rad());
+  positive("exploration_qd_radps", c.exploration_qd_radps());
+  positive("exploration_t_s", c.exploration_t_s());
+  positive("cost_distance_m", c.cost_distance_m());
+  positive("cost_floor_m", c.cost_floor_m());
+  positive("refused_distance_m", c.refused_distance_m());
+  const auto& st = c.stroke();
+  positive("stroke.swing_s", st.swing_s());
+  positive("stroke.follow_through_s", st.follow_through_s());
+  positive("stroke.return_s", st.return_s());
+  if (!(st.velocity_margin() > 0.0 && st.velocity_margin() <= 1.0))
+    bad("stroke.velocity_margin", st.velocity_margin(), "a fraction in (0, 1]");
+  if (!(st.limit_margin_rad() >= 0.0)) bad("stroke.limit_margin_rad", st.limit_margin_rad(), ">= 0");
+  return c;
+}
+
+CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm::ArmInterface& arm,
+                     const proto::Scenario& scenario)
+    : Component(std::move(name)),
+      cfg_(validatedConfig(config)),
+      arm_(arm),
+      planner_(cfg_.stroke(), kinematics::kinematicParamsFromProto(arm::wam7wParams()),
+               courtOf(scenario, cfg_.stroke()), qdMaxOf(arm::wam7wParams()),
+               restOf(arm::wam7wParams())),
+      rest_(restOf(arm::wam7wParams())),
+      qd_max_(qdMaxOf(arm::wam7wParams())),
+      chain_(arm::wam7wParams()),
+      guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
+                                               arm::tableBoxFromWorld(scenario.world()))),
+      clearance_m_(arm::wam7wParams().table_stop_distance_m() +
+                   cfg_.stroke().table_clearance_margin_m()),
+      net_y_m_(planner_.court().net_y_m) {
+  rate_hz_ = static_cast<std::int64_t>(arm::wam7wParams().control_rate_hz());
+  period_s_ = 1.0 / static_cast<double>(rate_hz_);
+  flight_.g_mps2 = cfg_.stroke().gravity_mps2();
+  flight_.drag_k_per_m = cfg_.stroke().drag_k_per_m();
+  crkr_ = std::make_unique<learning::Crkr>(crkrConfig(Eigen::VectorXd::Zero(kDeltaDim)));
+  delta_ = Eigen::VectorXd::Zero(kDeltaDim);
+}
+
+CrkrAgent::~CrkrAgent() = default;
+
+learning::CrkrConfig CrkrAgent::crkrConfig(const Eigen::VectorXd& prior_mean) const {
+  learning::CrkrConfig c;
+  c.state_dim = kStateDim;
+  c.output_dim = kDeltaDim;
+  c.ridge = cfg_.ridge();
+  c.length_scale.resize(kStateDim);
+  for (int i = 0; i < kStateDim; ++i) c.length_scale[i] = cfg_.kernel_length_scale(i);
+  c.prior_mean = prior_mean;
+  c.exploration_scale.resize(kDeltaDim);
+  c.exploration_scale.head<7>().setConstant(cfg_.exploration_q_rad());
+  c.exploration_scale.segment<7>(7).setConstant(cfg_.exploration_qd_radps());
+  c.exploration_scale[14] = cfg_.exploration_t_s();
+  return c;
+}
+
+void CrkrAgent::rebuildWithDemonstrationPrior() {
+  prior_from_demonstrations_ = true;
+  const int n = crkr_->size();
+  if (n == 0) return;  // no demonstrations: the paper's δ₀ = 0 is useless here, but honest
+  const Eigen::VectorXd mean = crkr_->deltas().colwise().mean().transpose();
+  auto rebuilt = std::make_unique<learning::Crkr>(crkrConfig(mean));
+  for (int k = 0; k < n; ++k)
+    rebuilt->add(crkr_->states().row(k).transpose(), crkr_->deltas().row(k).transpose(),
+                 crkr_->costs()[k]);
+  crkr_ = std::move(rebuilt);
+}
+
+double CrkrAgent::nextTick_s(double t_s) const {
+  const TimeNs ns = secondsToNs(t_s);
+  const TimeNs period = kNsPerSecond / rate_hz_;
+  return nsToSeconds(((ns + period - 1) / period) * period);
+}
+
+double CrkrAgent::tableDistance(const Vector7d& q) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  return guard_->minDistance(X, clearance_m_ + 0.05).distance_m;
+}
+
+bool CrkrAgent::clearOfTable(const Vector7d& q, std::string* why) const {
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  const arm::TableDistance d = guard_->minDistance(X, clearance_m_ + 0.05);
+  if (d.distance_m >= clearance_m_) return true;
+  if (why) {
+    *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +
+           std::to_string(d.distance_m) + " m of the table";
+  }
+  return false;
+}
+
+Eigen::Vector3d CrkrAgent::ballAt(double t_s) const {
+  Eigen::Vector3d p = hit_p_, v = hit_v_;
+  flyBy(flight_, p, v, t_s - hit_t_s_);
+  return p;
+}
+
+void CrkrAgent::declare(Wiring& wiring) {
+  wiring.subscribe<proto::BallEstimateMsg>(
+      cfg_.estimate_topic(), 0,
+      std::function<void(EngineContext&, const proto::BallEstimateMsg&)>(
+          [this](EngineContext& ctx, const proto::BallEstimateMsg& m) { onEstimate(ctx, m); }));
+  wiring.subscribe<proto::BallContact>(
+      "ball/contact", 0,
+      std::function<void(EngineContext&, const proto::BallContact&)>(
+          [this](EngineContext&, const proto::BallContact& c) {
+            if (c.surface() == proto::RACKET) contact_ = true;
+          }));
+}
+
+void CrkrAgent::onTrialStart(EngineContext& ctx) {
+  demonstrating_ = ctx.studyPhase() == cfg_.demonstration_phase();
+  if (!demonstrating_ && !prior_from_demonstrations_) rebuildWithDemonstrationPrior();
+  decided_ = executed_ = evaluated_ = contact_ = false;
+  refused_.clear();
+  s_.setZero();
+  delta_.setZero();
+  t_net_s_ = t_hit_s_ = variance_ = distance_m_ = 0.0;
+  hit_p_.setZero();
+  hit_v_.setZero();
+  hit_t_s_ = 0.0;
+  eval_timer_ = 0;
+}
+
+void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) {
+  if (!m.valid() || !m.hit_valid() || m.hit_size() != 6 || m.x_size() != 6) return;
+  hit_p_ = {m.hit(0), m.hit(1), m.hit(2)};
+  hit_v_ = {m.hit(3), m.hit(4), m.hit(5)};
+  hit_t_s_ = m.hit_t_s();
+  if (decided_) return;  // the meta-parameters are chosen once per ball
+  if (!crossPlaneY(flight_, {m.x(0), m.x(1), m.x(2)}, {m.x(3), m.x(4), m.x(5)}, m.t_s(), net_y_m_,
+                   s_, t_net_s_)) {
+    return;
+  }
+  decided_ = true;
+  const double now = ctx.nowSeconds();
+  const double t0 = nextTick_s(now);
+  const Vector7d q0 = arm_.state().q_rad, zero = Vector7d::Zero();
+  player::HitPlan h;
+  if (demonstrating_) {
+    // The teacher: the analytic player's plan for the predicted hitting-plane crossing.
+    h = planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, 1.0,
+                      [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03);
+    if (!h.ok) {
+      refused_ = "teacher: " + h.reason;
+      decided_ = false;  // not a demonstration; nothing is learned from this ball
+      return;
+    }
+    delta_.head<7>() = h.q_hit;
+    delta_.segment<7>(7) = h.qd_hit;
+    delta_[14] = h.t_hit_s - t_net_s_;
+    variance_ = 0.0;
+  } else {
+    variance_ = crkr_->variance(s_);
+    crkr_->sample(s_, ctx.rng("crkr"), delta_);
+    h.ok = true;
+    h.q_hit = delta_.head<7>();
+    h.qd_hit = delta_.segment<7>(7);
+    h.t_hit_s = t_net_s_ + delta_[14];
+    h.p_ball_W = ballAt(h.t_hit_s);
+  }
+  t_hit_s_ = h.t_hit_s;
+  player::StageTimes st;
+  st.swing_s = cfg_.stroke().swing_s();
+  st.follow_through_s = cfg_.stroke().follow_through_s();
+  st.return_s = cfg_.stroke().return_s();
+  st.backswing_fraction = cfg_.stroke().backswing_fraction();
+  std::string why;
+  std::shared_ptr<const player::StrokeTrajectory> stroke;
+  if (t_hit_s_ > t0) {
+    stroke = player::planStroke(h, t0, q0, zero, zero, st, rest_, planner_.kinematics(), qd_max_,
+                                cfg_.stroke().velocity_margin(), cfg_.stroke().limit_margin_rad(),
+                                &why,
+                                [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
+  } else {
+    why = "the drawn hitting time is in the past";
+  }
+  if (!stroke || !arm_.commandTrajectory(stroke, t_hit_s_)) {
+    refused_ = stroke ? "the arm rejected the hitting configuration"
+                      : why.empty() ? "stroke refused" : why;
+    // A teacher's stroke that cannot be played is no demonstration: nothing is learned.
+    if (demonstrating_) {
+      refused_ = "teacher: " + refused_;
+      decided_ = false;
+    }
+    return;
+  }
+  executed_ = true;
+  eval_timer_ = ctx.scheduleAt(secondsToNs(nextTick_s(t_hit_s_)), Phase::kRecord,
+                               [this](EngineContext&) {
+                                 eval_timer_ = 0;
+                                 const double t = std::max(t_hit_s_, arm_.racketWindowStart_s());
+                                 distance_m_ = (arm_.racketAt(t).p_W_m - ballAt(t_hit_s_)).norm();
+                                 evaluated_ = true;
+                               });
+}
+
+void CrkrAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
+  ++trials_;
+  proto::AgentTrialRecord& a = *record.mutable_agent();
+  a.set_mode(demonstrating_ ? "crkr_demonstration" : "crkr");
+  a.set_executed(executed_);
+  if (!executed_ && !refused_.empty()) a.set_refused(refused_);
+  if (!decided_) {
+    if (refused_.empty()) a.set_refused("no ball estimate with a net crossing");
+    ctx.reportMetric("executed", 0.0);
+    return;
+  }
+  if (!evaluated_) {
+    // Refused, or the trial ended before the hitting time: the racket never got there.
+    distance_m_ = executed_ ? (planner_.kinematics().racketPose(delta_.head<7>()).translation() -
+                               ballAt(t_hit_s_))
+                                  .norm()
+                            : cfg_.refused_distance_m();
+  }
+  const double cost = trialCost(cfg_, distance_m_);
+  for (int i = 0; i < 3; ++i) a.add_hit_position_m(hit_p_[i]);
+  for (int i = 0; i < 3; ++i) a.add_hit_velocity_mps(hit_v_[i]);
+  a.set_hit_t_s(t_hit_s_);
+  for (int i = 0; i < kStateDim; ++i) a.add_crkr_state(s_[i]);
+  for (int i = 0; i < kDeltaDim; ++i) a.add_crkr_delta(delta_[i]);
+  a.set_crkr_cost(cost);
+  a.set_crkr_variance(variance_);
+  a.set_ball_racket_distance_m(distance_m_);
+  const bool learn = ctx.learning();
+  a.set_learned(learn);
+  if (learn) crkr_->add(s_, delta_, cost);
+  ctx.reportMetric("hit", contact_ ? 1.0 : 0.0);
+  ctx.reportMetric("cost", cost);
+  ctx.reportMetric("ball_racket_distance_m", distance_m_);
+  ctx.reportMetric("executed", executed_ ? 1.0 : 0.0);
+  ctx.reportMetric("variance", variance_);
+  ctx.reportMetric("samples", crkr_->size());
+}
+
+std::string CrkrAgent::saveState() const {
+  proto::LearningAgentState st;
+  *st.mutable_crkr() = learning::toProto(*crkr_);
+  st.set_trials(trials_);
+  return learning::serialize(st);
+}
+
+void CrkrAgent::loadState(const std::string& bytes) {
+  proto::LearningAgentState st;
+  learning::parse(bytes, st, "crkr_player " + name() + " state");
+  if (!st.has_crkr()) throw std::runtime_error("crkr_player " + name() + " state: no crkr");
+  crkr_ = std::make_unique<learning::Crkr>(learning::crkrFromProto(st.crkr()));
+  prior_from_demonstrations_ = crkr_->config().prior_mean.cwiseAbs().maxCoeff() > 0.0;
+  trials_ = st.trials();
+}
+
+void registerCrkrAgentPlugins(PluginRegistry& registry) {
+  registry.add(
+      "crkr_player",
+      "CrKR over the 15 stroke meta-parameters from the ball above the net (IJRR 2013 §3.2)",
+      [](const PluginArgs& args) -> std::unique_ptr<Component> {
+        proto::CrkrAgentConfig c;
+        google::protobuf::TextFormat::Parser parser;
+        if (!parser.ParseFromString(args.spec.config(), &c)) {
+          throw std::invalid_argument("plugin " + args.spec.name() +
+                                      ": config: expected a text-format CrkrAgentConfig");
+        }
+        arm::ArmInterface* arm =
+            args.services ? args.services->find<arm::ArmInterface>("arm") : nullptr;
+        if (arm == nullptr) {
+          throw std::invalid_argument("plugin " + args.spec.name() +
+                                      ": expected an arm in the world (add an `arm {}` section)");
+        }
+        return std::make_unique<CrkrAgent>(args.spec.name(), c, *arm, args.scenario);
+      });
+}
+
+}  // namespace ttsim::crkr_agent
