@@ -44,7 +44,12 @@ SimulationBuilder simulationBuilder(std::shared_ptr<hwb::HilSessionStats> hil) {
     for (const auto& spec : sc.scenario.plugin()) {
       PluginArgs args{spec, sc.scenario, dirOf(sc.path)};
       args.services = &services;
-      sim.add(registry.create(args));
+      try {
+        sim.add(registry.create(args));
+      } catch (const std::invalid_argument& e) {
+        // A plugin's bad config is a scenario error (file, plugin, field; exit code 2).
+        throw ScenarioError({{sc.path, 0, 0, "plugin " + spec.name() + " (" + spec.type() + "): " + e.what()}});
+      }
     }
   };
 }
