@@ -3,7 +3,7 @@
 
 set(TTSIM_PROTOS proto/scenario.proto proto/messages.proto proto/log.proto)
 # Schemas of later modules (ball, arm, primitives, ...) join the same library as they land.
-foreach(p sweep ball arm primitives estimation player)
+foreach(p sweep ball arm primitives estimation player momp_agent crkr_agent)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${p}.proto)
     list(APPEND TTSIM_PROTOS proto/${p}.proto)
   endif()
@@ -11,10 +11,6 @@ endforeach()
 # Learning agents' snapshot state (issue 7); separate so the list above can grow without conflict.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/learning.proto)
   list(APPEND TTSIM_PROTOS proto/learning.proto)
-endif()
-# The CrKR agent's config (plugins/crkr_agent).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/crkr_agent.proto)
-  list(APPEND TTSIM_PROTOS proto/crkr_agent.proto)
 endif()
 add_library(ttsim_proto STATIC ${TTSIM_PROTOS})
 target_link_libraries(ttsim_proto PUBLIC protobuf::libprotobuf)
