@@ -134,7 +134,7 @@ double rate(const std::vector<proto::TrialRecord>& r, const std::string& name, s
 }
 
 // A short P4 (150 learning trials; TTSIM_CRKR_TRIALS, _DEMOS, _CONFIG override it and
-// TTSIM_CRKR_BLOCKS prints the curve in blocks of 50): the teacher's playable strokes hit, every
+// TTSIM_CRKR_BLOCKS prints the curve in blocks of 50, TTSIM_CRKR_DEBUG every trial): the teacher's playable strokes hit, every
 // trial of a learning phase adds exactly one sample (incrementally; the demonstrations are the
 // first ones), the reported cost is the cost of the reported distance, and σ² of each draw is
 // within (0, 1 + λ]. The hit rates of the curve's two ends are printed: on the simulated arm they
