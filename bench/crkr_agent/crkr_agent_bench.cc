@@ -183,7 +183,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     const auto base = seconds_.find("BM_Baseline_CrkrAdd");
     if (base == seconds_.end()) return;
-    std::printf("\nCPU-time ratios against BM_Baseline_CrkrAdd (CrKR's add at n = 1000), same run:\n");
+    std::printf(
+        "\nCPU-time ratios against BM_Baseline_CrkrAdd (CrKR's add at n = 1000), same run:\n");
     for (const std::string& name : order_) {
       std::printf("  %-40s %12.2f x\n", name.c_str(), seconds_[name] / base->second);
     }

@@ -37,9 +37,10 @@ player::CourtModel courtOf(const proto::Scenario& s, const proto::AnalyticPlayer
   player::CourtModel m;
   m.net_y_m = 0.5 * (y_near + y_far);
   m.net_top_z_m = z_top + t.net_height_m();
-  const double x = c.has_target_x_m() ? c.target_x_m()
-                   : s.referee().has_target_x_m() ? s.referee().target_x_m() : 0.0;
-  const double y = c.has_target_y_m() ? c.target_y_m()
+  const double x = c.has_target_x_m()             ? c.target_x_m()
+                   : s.referee().has_target_x_m() ? s.referee().target_x_m()
+                                                  : 0.0;
+  const double y = c.has_target_y_m()             ? c.target_y_m()
                    : s.referee().has_target_y_m() ? s.referee().target_y_m()
                                                   : 0.5 * (m.net_y_m + y_far);
   m.target_W = {x, y, z_top + c.ball_radius_m()};
@@ -110,15 +111,19 @@ bool crossPlaneY(const player::FlightModel& model, Eigen::Vector3d p, Eigen::Vec
 
 proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
   proto::CrkrAgentConfig c = config;
-  if (c.estimate_topic().empty()) throw std::invalid_argument("crkr_player config: estimate_topic is empty: expected a topic name");
+  if (c.estimate_topic().empty())
+    throw std::invalid_argument(
+        "crkr_player config: estimate_topic is empty: expected a topic name");
   if (c.demonstration_phase().empty())
-    throw std::invalid_argument("crkr_player config: demonstration_phase is empty: expected a study phase name");
+    throw std::invalid_argument(
+        "crkr_player config: demonstration_phase is empty: expected a study phase name");
   positive("ridge", c.ridge());
   if (c.kernel_length_scale_size() == 0) {
     for (double l : {0.3, 0.3, 0.2, 0.6, 1.0, 1.0}) c.add_kernel_length_scale(l);
   }
   if (c.kernel_length_scale_size() != kStateDim)
-    bad("kernel_length_scale (count)", c.kernel_length_scale_size(), "6 values (p and v at the net)");
+    bad("kernel_length_scale (count)", c.kernel_length_scale_size(),
+        "6 values (p and v at the net)");
   for (int i = 0; i < kStateDim; ++i)
     positive("kernel_length_scale[" + std::to_string(i) + "]", c.kernel_length_scale(i));
   positive("exploration_q_rad", c.exploration_q_rad());
@@ -133,7 +138,8 @@ proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
   positive("stroke.return_s", st.return_s());
   if (!(st.velocity_margin() > 0.0 && st.velocity_margin() <= 1.0))
     bad("stroke.velocity_margin", st.velocity_margin(), "a fraction in (0, 1]");
-  if (!(st.limit_margin_rad() >= 0.0)) bad("stroke.limit_margin_rad", st.limit_margin_rad(), ">= 0");
+  if (!(st.limit_margin_rad() >= 0.0))
+    bad("stroke.limit_margin_rad", st.limit_margin_rad(), ">= 0");
   return c;
 }
 
@@ -264,8 +270,9 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
   player::HitPlan h;
   if (demonstrating_) {
     // The teacher: the analytic player's plan for the predicted hitting-plane crossing.
-    h = planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, 1.0,
-                      [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03);
+    h = planner_.plan(
+        hit_t_s_, hit_p_, hit_v_, rest_, 1.0,
+        [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03);
     if (!h.ok) {
       refused_ = "teacher: " + h.reason;
       decided_ = false;  // not a demonstration; nothing is learned from this ball
@@ -293,16 +300,17 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
   std::string why;
   std::shared_ptr<const player::StrokeTrajectory> stroke;
   if (t_hit_s_ > t0) {
-    stroke = player::planStroke(h, t0, q0, zero, zero, st, rest_, planner_.kinematics(), qd_max_,
-                                cfg_.stroke().velocity_margin(), cfg_.stroke().limit_margin_rad(),
-                                &why,
-                                [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
+    stroke = player::planStroke(
+        h, t0, q0, zero, zero, st, rest_, planner_.kinematics(), qd_max_,
+        cfg_.stroke().velocity_margin(), cfg_.stroke().limit_margin_rad(), &why,
+        [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
   } else {
     why = "the drawn hitting time is in the past";
   }
   if (!stroke || !arm_.commandTrajectory(stroke, t_hit_s_)) {
-    refused_ = stroke ? "the arm rejected the hitting configuration"
-                      : why.empty() ? "stroke refused" : why;
+    refused_ = stroke        ? "the arm rejected the hitting configuration"
+               : why.empty() ? "stroke refused"
+                             : why;
     // A teacher's stroke that cannot be played is no demonstration: nothing is learned.
     if (demonstrating_) {
       refused_ = "teacher: " + refused_;
@@ -311,13 +319,13 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
     return;
   }
   executed_ = true;
-  eval_timer_ = ctx.scheduleAt(secondsToNs(nextTick_s(t_hit_s_)), Phase::kRecord,
-                               [this](EngineContext&) {
-                                 eval_timer_ = 0;
-                                 const double t = std::max(t_hit_s_, arm_.racketWindowStart_s());
-                                 distance_m_ = (arm_.racketAt(t).p_W_m - ballAt(t_hit_s_)).norm();
-                                 evaluated_ = true;
-                               });
+  eval_timer_ =
+      ctx.scheduleAt(secondsToNs(nextTick_s(t_hit_s_)), Phase::kRecord, [this](EngineContext&) {
+        eval_timer_ = 0;
+        const double t = std::max(t_hit_s_, arm_.racketWindowStart_s());
+        distance_m_ = (arm_.racketAt(t).p_W_m - ballAt(t_hit_s_)).norm();
+        evaluated_ = true;
+      });
 }
 
 void CrkrAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
@@ -333,10 +341,11 @@ void CrkrAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   }
   if (!evaluated_) {
     // Refused, or the trial ended before the hitting time: the racket never got there.
-    distance_m_ = executed_ ? (planner_.kinematics().racketPose(delta_.head<7>()).translation() -
-                               ballAt(t_hit_s_))
-                                  .norm()
-                            : cfg_.refused_distance_m();
+    distance_m_ =
+        executed_
+            ? (planner_.kinematics().racketPose(delta_.head<7>()).translation() - ballAt(t_hit_s_))
+                  .norm()
+            : cfg_.refused_distance_m();
   }
   const double cost = trialCost(cfg_, distance_m_);
   for (int i = 0; i < 3; ++i) a.add_hit_position_m(hit_p_[i]);

@@ -2,6 +2,8 @@
 // helpers against the closed-form ballistic flight, its config errors, and short seeded P4 runs
 // (scenarios/paper/p4_crkr.pbtxt with fewer trials): learning raises the hit rate, the same seed
 // gives the same digest, and a study stopped mid-way resumes to the uninterrupted digest.
+#include "plugins/crkr_agent/crkr_agent.h"
+
 #include <google/protobuf/text_format.h>
 #include <gtest/gtest.h>
 
@@ -13,7 +15,6 @@
 
 #include "apps/builder.h"
 #include "engine/study.h"
-#include "plugins/crkr_agent/crkr_agent.h"
 
 namespace ttsim::crkr_agent {
 namespace {
@@ -40,8 +41,9 @@ P4Run run(std::uint64_t seed, int demos, int learn, const std::string& out_dir =
   o.out_dir = out_dir;
   o.stop_after = stop_after;
   o.on_trial = [&](const proto::TrialRecord& t) { r.records.push_back(t); };
-  r.result = runStudy(loadScenarioText(scenarioText(demos, learn, config), "p4.pbtxt", app::validationEnv()),
-                      app::simulationBuilder(), o);
+  r.result = runStudy(
+      loadScenarioText(scenarioText(demos, learn, config), "p4.pbtxt", app::validationEnv()),
+      app::simulationBuilder(), o);
   return r;
 }
 
@@ -133,12 +135,13 @@ double rate(const std::vector<proto::TrialRecord>& r, const std::string& name, s
   return s / static_cast<double>(to - from);
 }
 
-// A short P4 (150 learning trials; TTSIM_CRKR_TRIALS, _DEMOS, _CONFIG override it and
-// TTSIM_CRKR_BLOCKS prints the curve in blocks of 50, TTSIM_CRKR_DEBUG every trial): the teacher's playable strokes hit, every
-// trial of a learning phase adds exactly one sample (incrementally; the demonstrations are the
-// first ones), the reported cost is the cost of the reported distance, and σ² of each draw is
-// within (0, 1 + λ]. The hit rates of the curve's two ends are printed: on the simulated arm they
-// do not rise within this study's length (see the closing note of issue 7 and RESULTS.md).
+// A short P4 (150 learning trials; TTSIM_CRKR_TRIALS, _DEMOS, _CONFIG override it,
+// TTSIM_CRKR_BLOCKS prints the curve in blocks of 50, TTSIM_CRKR_DEBUG every trial): the
+// teacher's playable strokes hit, every trial of a learning phase adds exactly one sample
+// (incrementally; the demonstrations are the first ones), the reported cost is the cost of the
+// reported distance, and σ² of each draw is within (0, 1 + λ]. The hit rates of the curve's two
+// ends are printed: on the simulated arm they do not rise within this study's length (see the
+// closing note of issue 7 and RESULTS.md).
 TEST(CrkrAgentP4, EveryLearningTrialAddsOneSampleToTheTeachersDemonstrations) {
   const char* env = std::getenv("TTSIM_CRKR_TRIALS");
   const char* env_demos = std::getenv("TTSIM_CRKR_DEMOS");
@@ -179,12 +182,13 @@ TEST(CrkrAgentP4, EveryLearningTrialAddsOneSampleToTheTeachersDemonstrations) {
   ASSERT_GT(teacher_played, 0);
   EXPECT_GE(teacher_hits, (3 * teacher_played + 3) / 4);
   const std::size_t a = demos, n = r.records.size(), w = 20;
-  std::printf("teacher: %d of %d played, %d hits; learn: first %zu hit %.2f dist %.3f m, "
-              "last %zu hit %.2f dist %.3f m\n",
-              teacher_played, demos, teacher_hits, w, rate(r.records, "crkr.hit", a, a + w),
-              rate(r.records, "crkr.ball_racket_distance_m", a, a + w), w,
-              rate(r.records, "crkr.hit", n - w, n),
-              rate(r.records, "crkr.ball_racket_distance_m", n - w, n));
+  std::printf(
+      "teacher: %d of %d played, %d hits; learn: first %zu hit %.2f dist %.3f m, "
+      "last %zu hit %.2f dist %.3f m\n",
+      teacher_played, demos, teacher_hits, w, rate(r.records, "crkr.hit", a, a + w),
+      rate(r.records, "crkr.ball_racket_distance_m", a, a + w), w,
+      rate(r.records, "crkr.hit", n - w, n),
+      rate(r.records, "crkr.ball_racket_distance_m", n - w, n));
   if (std::getenv("TTSIM_CRKR_BLOCKS")) {
     for (std::size_t b = a; b + 50 <= n; b += 50)
       std::printf("trials %zu-%zu: hit %.2f dist %.3f executed %.2f\n", b, b + 50,
@@ -228,9 +232,9 @@ TEST(CrkrAgentStudy, ResumeFromACheckpointEqualsAnUninterruptedRun) {
     o.out_dir = cut;
     o.stop_after = stop;
     o.checkpoint_interval_s = 0.0;
-    const StudyResult partial = runStudy(
-        loadScenarioText(scenarioText(6, 14), "p4.pbtxt", app::validationEnv()),
-        app::simulationBuilder(), o);
+    const StudyResult partial =
+        runStudy(loadScenarioText(scenarioText(6, 14), "p4.pbtxt", app::validationEnv()),
+                 app::simulationBuilder(), o);
     EXPECT_FALSE(partial.completed);
     const StudyResult resumed =
         resumeStudy(cut, app::simulationBuilder(), app::validationEnv(), StudyOptions());
