@@ -2,6 +2,7 @@
 
 #include "plugins/builtin/landing_map.h"
 #include "plugins/builtin/rally.h"
+#include "plugins/crkr_agent/crkr_agent.h"
 #include "plugins/estimation/ball_estimator.h"
 #include "plugins/momp_agent/momp_agent.h"
 #include "plugins/player/analytic_player.h"
@@ -15,6 +16,7 @@ void registerBuiltins(PluginRegistry& r) {
         [](const PluginArgs& a) { return std::make_unique<Rally>(a); });
   estimation::registerEstimationPlugins(r);
   player::registerPlayerPlugins(r);
+  crkr_agent::registerCrkrAgentPlugins(r);
   momp_agent::registerMompAgentPlugin(r);
 }
 
