@@ -16,7 +16,7 @@ find_program(TTSIM_NPM npm REQUIRED)
 set(TTSIM_VIEWER_DIR ${CMAKE_BINARY_DIR}/viewer CACHE INTERNAL "npm packages of the report viewer")
 set(viewer_src ${PROJECT_SOURCE_DIR}/viewer)
 set(viewer_sources ${viewer_src}/src/main.js ${viewer_src}/src/curves.js ${viewer_src}/src/maps.js
-    ${viewer_src}/src/usage.js ${viewer_src}/src/replay.js ${viewer_src}/src/report.css
+    ${viewer_src}/src/usage.js ${viewer_src}/src/replay.js ${viewer_src}/src/arm.js ${viewer_src}/src/agent.js ${viewer_src}/src/report.css
     ${viewer_src}/src/template.html)
 add_custom_command(
   OUTPUT ${TTSIM_VIEWER_DIR}/npm-ci.stamp

@@ -1,5 +1,6 @@
 #include "apps/report.h"
 
+#include "models/arm/arm_params.h"
 #include "models/world/launcher.h"
 
 #include <dirent.h>
@@ -575,6 +576,73 @@ std::string manifestSection(const proto::Manifest& m) {
 // ---------------------------------------------------------------------------------------------
 // The data the page script draws from
 
+// The arm's kinematics as the simulator uses them (models/arm/wam7w.pbtxt, the table
+// arm::DhChain reads): mounting base, the standard-DH table and the racket in the flange
+// frame. The page draws the link chain from these and the traced joint angles; it keeps no
+// copy of its own.
+std::string armJson(const proto::ArmParams& p) {
+  std::ostringstream o;
+  o << "{\"name\":" << jstr(p.name()) << ",\"control_rate_hz\":" << num(p.control_rate_hz())
+    << ",\"base_to_shoulder_m\":" << num(p.base_to_shoulder_m())
+    << ",\"base_q_wxyz\":[" << num(p.base_qw()) << "," << num(p.base_qx()) << ","
+    << num(p.base_qy()) << "," << num(p.base_qz()) << "],\"dh\":[";
+  for (int i = 0; i < p.joint_size(); ++i) {
+    const auto& j = p.joint(i);
+    o << (i ? "," : "") << "{\"name\":" << jstr(j.name()) << ",\"a_m\":" << num(j.dh_a_m())
+      << ",\"alpha_rad\":" << num(j.dh_alpha_rad()) << ",\"d_m\":" << num(j.dh_d_m())
+      << ",\"theta_offset_rad\":" << num(j.dh_theta_offset_rad()) << "}";
+  }
+  const auto& r = p.racket();
+  o << "],\"racket\":{\"radius_m\":" << num(r.radius_m())
+    << ",\"thickness_m\":" << num(r.thickness_m()) << ",\"center_in_flange_m\":["
+    << num(r.center_in_flange_m().x()) << "," << num(r.center_in_flange_m().y()) << ","
+    << num(r.center_in_flange_m().z()) << "],\"normal_in_flange\":["
+    << num(r.normal_in_flange().x()) << "," << num(r.normal_in_flange().y()) << ","
+    << num(r.normal_in_flange().z()) << "]}}";
+  return o.str();
+}
+
+std::string numArray(const google::protobuf::RepeatedField<double>& v) {
+  std::string o = "[";
+  for (int i = 0; i < v.size(); ++i) o += (i ? "," : "") + num(v.Get(i));
+  return o + "]";
+}
+
+std::string uintArray(const google::protobuf::RepeatedField<std::uint32_t>& v) {
+  std::string o = "[";
+  for (int i = 0; i < v.size(); ++i) o += (i ? "," : "") + std::to_string(v.Get(i));
+  return o + "]";
+}
+
+// A learning agent's view of one trial (log.proto AgentTrialRecord); absent fields are null.
+std::string agentJson(const proto::AgentTrialRecord& a) {
+  auto optNum = [](bool has, double v) { return has ? num(v) : std::string("null"); };
+  auto optUint = [](bool has, std::uint32_t v) {
+    return has ? std::to_string(v) : std::string("null");
+  };
+  std::ostringstream o;
+  o << "{\"mode\":" << (a.has_mode() ? jstr(a.mode()) : "null")
+    << ",\"executed\":" << (a.executed() ? "true" : "false")
+    << ",\"refused\":" << (a.has_refused() ? jstr(a.refused()) : "null") << ",\"hit\":"
+    << (a.hit_position_m_size() == 3 ? numArray(a.hit_position_m()) : std::string("null"))
+    << ",\"hit_t_s\":" << optNum(a.has_hit_t_s(), a.hit_t_s())
+    << ",\"primitive\":" << uintArray(a.primitive())
+    << ",\"coefficient\":" << numArray(a.coefficient())
+    << ",\"mixed\":" << optUint(a.has_mixed(), a.mixed())
+    << ",\"dominant\":" << optUint(a.has_dominant(), a.dominant())
+    << ",\"reward\":" << optNum(a.has_reward(), a.reward())
+    << ",\"learned\":" << (a.learned() ? "true" : "false")
+    << ",\"active\":" << optUint(a.has_active_primitives(), a.active_primitives())
+    << ",\"pruned_now\":" << uintArray(a.pruned_now())
+    << ",\"library_size\":" << optUint(a.has_library_size(), a.library_size())
+    << ",\"crkr_cost\":" << optNum(a.has_crkr_cost(), a.crkr_cost())
+    << ",\"crkr_variance\":" << optNum(a.has_crkr_variance(), a.crkr_variance())
+    << ",\"distance_m\":"
+    << optNum(a.has_ball_racket_distance_m(), a.ball_racket_distance_m()) << "}";
+  return o.str();
+}
+
+
 std::string trialJson(const proto::TrialRecord& t) {
   std::ostringstream o;
   o << "{\"i\":" << t.index() << ",\"phase\":" << jstr(t.phase())
@@ -602,7 +670,9 @@ std::string trialJson(const proto::TrialRecord& t) {
     o << (first ? "" : ",") << jstr(k) << ":" << num(v);
     first = false;
   }
-  o << "}}";
+  o << "}";
+  if (t.has_agent()) o << ",\"agent\":" << agentJson(t.agent());
+  o << "}";
   return o.str();
 }
 
@@ -630,7 +700,12 @@ std::string traceJson(const proto::TrialRecord& t) {
   for (int i = 0; i < tr.racket_size(); ++i) {
     const auto& r = tr.racket(i);
     o << (i ? "," : "") << "[" << num(r.t_s()) << "," << num(r.x()) << "," << num(r.y()) << ","
-      << num(r.z()) << "," << num(r.nx()) << "," << num(r.ny()) << "," << num(r.nz()) << "]";
+      << num(r.z()) << "," << num(r.nx()) << "," << num(r.ny()) << "," << num(r.nz());
+    // The arm's joint angles when the trace has them: the page draws the link chain from them.
+    if (r.q_size() == 7) {
+      for (int j = 0; j < 7; ++j) o << "," << num(r.q(j));
+    }
+    o << "]";
   }
   o << "]}";
   return o.str();
@@ -761,7 +836,8 @@ std::string buildReportHtml(const std::string& run_dir_in) {
        << "<section id=\"maps\"><h2>Hitting manifold (the paper's Fig. 10)</h2><div "
           "id=\"maps-body\"></div></section>"
        << "<section id=\"usage\"><h2>Primitive usage and pruning</h2><div "
-          "id=\"usage-body\"></div></section>";
+          "id=\"usage-body\"></div></section>"
+       << "<section id=\"crkr\"><h2>CrKR: cost and hit rate</h2><div id=\"crkr-body\"></div></section>";
   body << studySection(run_dir, has_study ? &study : nullptr);
   body << "<section id=\"replay\"><h2>3-D replay</h2><div id=\"replay-body\"></div></section>";
   body << manifestSection(runs.front().manifest);
@@ -772,6 +848,7 @@ std::string buildReportHtml(const std::string& run_dir_in) {
   std::ostringstream data;
   data << "{\"kind\":" << jstr(kind) << ",\"scenario\":" << jstr(scenario_name)
        << ",\"curve_window\":" << kCurveWindow << ",\"geometry\":" << geometryJson(sc.scenario)
+       << ",\"arm\":" << armJson(arm::wam7wParams())
        << ",\"phases\":[";
   for (int i = 0; i < sc.scenario.study().phase_size(); ++i) {
     const auto& p = sc.scenario.study().phase(i);

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Browser tests of `ttsim report` (issue 9), run by ctest as viewer_report_browser.
 #
-# usage: run_tests.sh TTSIM LOG_DUMP RACKET_FIXTURE VIEWER_DIR ARTIFACT_DIR SOURCE_DIR CHROMIUM
-# Makes a default run, a three-seed run, two primitive studies and a small sweep with TTSIM, writes their reports,
+# usage: run_tests.sh TTSIM LOG_DUMP RACKET_FIXTURE AGENT_FIXTURE VIEWER_DIR ARTIFACT_DIR SOURCE_DIR CHROMIUM
+# Makes a default run, a three-seed two-phase run, two primitive studies and a small sweep with TTSIM,
+# a learning agent's records over one seed's log (AGENT_FIXTURE), writes their reports,
 # checks the CLI contract of `ttsim report` (bad folders exit 2 naming the file; the same folder
 # gives the same bytes), then opens each page in headless Chromium (report_test.mjs).
 # Screenshots are kept in ARTIFACT_DIR. Quiet unless something fails.
 set -euo pipefail
-ttsim=$1 dump=$2 fixture=$3 viewer=$4 art=$5 src=$6 chromium=${7:-/usr/bin/chromium}
+ttsim=$1 dump=$2 fixture=$3 agent_fixture=$4 viewer=$5 art=$6 src=$7 chromium=${8:-/usr/bin/chromium}
 here=$(cd "$(dirname "$0")" && pwd)
 [[ -x $chromium ]] || { echo "FAIL: no Chromium at '$chromium' (scripts/install_deps.sh installs it)"; exit 1; }
 [[ -d $viewer/node_modules/playwright-core ]] || { echo "FAIL: $viewer/node_modules has no playwright-core (build the viewer_npm target)"; exit 1; }
@@ -19,7 +20,12 @@ quiet() { local log=$work/cmd.log; if ! "$@" >"$log" 2>&1; then echo "FAIL: $*";
 
 # Runs.
 quiet "$ttsim" run --trials 40 --out "$work/default" --quiet --report
-quiet "$ttsim" run --seeds 1-3 --trials 15 --out "$work/seeds" --quiet
+# The default scenario in two study phases (10 + 5 trials), so curves and the agent's
+# before/after maps have more than one phase.
+sed -e 's|^  phase { name: "main" trials: 100 }|  phase { name: "train" trials: 10 }\n  phase { name: "test" trials: 5 }|' \
+  "$src/scenarios/default.pbtxt" > "$work/two_phase.pbtxt"
+grep -q '"test" trials: 5' "$work/two_phase.pbtxt" || { echo "FAIL: could not make the two-phase scenario from default.pbtxt"; exit 1; }
+quiet "$ttsim" run "$work/two_phase.pbtxt" --seeds 1-3 --out "$work/seeds" --quiet
 quiet "$ttsim" report "$work/seeds"
 quiet "$ttsim" run "$src/scenarios/paper/primitives_table2.pbtxt" --out "$work/table2" --quiet --report
 quiet "$ttsim" run "$src/scenarios/paper/primitives_fig4.pbtxt" --out "$work/fig4" --quiet
@@ -27,6 +33,9 @@ quiet "$ttsim" report "$work/fig4"
 # A synthetic racket path (a fixture) besides the default run's real one from the arm.
 quiet "$fixture" "$work/default" "$work/racket"
 quiet "$ttsim" report "$work/racket"
+# A learning agent's per-trial records (AgentTrialRecord) over seed 1's real trials.
+quiet "$agent_fixture" "$work/seeds/seed-1" "$work/agent"
+quiet "$ttsim" report "$work/agent"
 # The example sweep, shortened to 8 trials a run (each trial serves, hits and lands).
 sed -e "s|^base_scenario: .*|base_scenario: \"$src/scenarios/default.pbtxt\"|" -e 's/^trials: .*/trials: 8/' \
   "$src/scenarios/sweeps/restitution.pbtxt" > "$work/restitution.pbtxt"
@@ -66,9 +75,11 @@ node "$here/curves_test.mjs" "$src" || fail=1
 "$dump" "$work/default/log.ttlog" > "$work/default.dump.json"
 "$dump" "$work/seeds/seed-1/log.ttlog" > "$work/seeds.dump.json"
 "$dump" "$work/racket/log.ttlog" > "$work/racket.dump.json"
+"$dump" "$work/agent/log.ttlog" > "$work/agent.dump.json"
 node "$here/report_test.mjs" "$viewer" "$chromium" "$art" \
   default run "$work/default" "$work/default.dump.json" \
   racket run "$work/racket" "$work/racket.dump.json" \
+  agent run "$work/agent" "$work/agent.dump.json" \
   seeds seeds "$work/seeds" "$work/seeds.dump.json" \
   table2 primitive "$work/table2" - \
   fig4 primitive "$work/fig4" - \

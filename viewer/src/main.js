@@ -9,8 +9,9 @@ import { learningCurves } from './curves.js';
 import { drawMaps, primitiveMetricName } from './maps.js';
 import { drawUsage } from './usage.js';
 import { Replay } from './replay.js';
+import { drawHittingMaps, drawAgentUsage, drawCrkr } from './agent.js';
 
-const state = { charts: {}, maps: {}, usage: null, replay: null, errors: [], ready: false };
+const state = { charts: {}, maps: {}, hitting: null, usage: null, crkr: null, replay: null, errors: [], ready: false };
 window.ttsimReport = state;
 
 function el(tag, attrs = {}, text) {
@@ -92,7 +93,7 @@ function main() {
   const data = JSON.parse(node.textContent);
   state.data = data;
   if (data.kind === 'sweep') {
-    for (const id of ['curves-body', 'maps-body', 'usage-body', 'replay-body']) {
+    for (const id of ['curves-body', 'maps-body', 'usage-body', 'crkr-body', 'replay-body']) {
       absent(document.getElementById(id), 'This folder is a sweep: its runs differ in their settings and are ' +
         'not pooled. Learning curves, maps, primitive usage and replays are in each run\'s own report ' +
         '(ttsim report DIR/runs/<id>).');
@@ -103,8 +104,13 @@ function main() {
   }
   const steps = [
     ['curves', () => sectionCurves(data)],
+    ['hitting maps', () => { state.hitting = drawHittingMaps(document.getElementById('maps-body'), data); }],
     ['maps', () => { state.maps = drawMaps(document.getElementById('maps-body'), data); }],
-    ['usage', () => { state.usage = drawUsage(document.getElementById('usage-body'), data); }],
+    ['usage', () => {
+      const body = document.getElementById('usage-body');
+      state.usage = drawAgentUsage(body, data, state.charts) ?? drawUsage(body, data);
+    }],
+    ['crkr', () => { state.crkr = drawCrkr(document.getElementById('crkr-body'), data, state.charts); }],
     ['replay', () => {
       const body = document.getElementById('replay-body');
       if (body) state.replay = new Replay(body, data);

@@ -38,6 +38,9 @@ function note(parent, cls, text) {
 export function drawMaps(parent, data) {
   const out = { colourBy: null, panels: [] };
   if (!parent) return out;
+  const h = document.createElement('h3');
+  h.textContent = 'Where the serves and the returns landed (table seen from above)';
+  parent.appendChild(h);
   const all = data.runs.flatMap((r) => r.trials);
   if (!all.length) {
     note(parent, 'absent', 'No trial records: there is no hitting-manifold map for this run.');

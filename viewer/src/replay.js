@@ -1,6 +1,7 @@
 // 3-D replay of one recorded trial: table, net and floor from the run's canonical scenario,
 // the ball along its recorded trace with every contact marked, and the racket when the trace
-// has racket samples. World frame as in the engine: origin at the robot base, z up, -y towards
+// has racket samples. When those samples carry the joint angles, the arm is drawn as its link
+// chain (arm.js, from the DH table in the report's data) ending in the racket. World frame as in the engine: origin at the robot base, z up, -y towards
 // the opponent (three.js is told z is up, so positions are used as recorded).
 //
 // The ball's position at time t is a cubic Hermite interpolation between recorded keys: the
@@ -13,6 +14,7 @@ import {
   PlaneGeometry, Scene, SphereGeometry, Vector3, WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { ArmChain } from './arm.js';
 
 // Contact markers, by the surface hit (messages.proto Surface).
 export const kSurfaceColours = {
@@ -98,6 +100,8 @@ export class Replay {
     this.speed = 0.25;
     this.ball = null;
     this.racket = null;
+    this.arm = null;  // the drawn chain at t: { q, points, centre, normal }
+    this.chain = data.arm ? new ArmChain(data.arm) : null;
     this.webgl = false;
     if (!this.entries.length) {
       parent.appendChild(el('p', { class: 'absent' }, data.runs.some((r) => r.trials.length)
@@ -108,8 +112,11 @@ export class Replay {
     this.buildControls(parent);
     this.buildScene(parent);
     this.setTrial(0);
+    // The 3-D view is drawn at most once a frame, after whatever changed the replay's time
+    // (scrubbing, playing, or a script calling setTime many times).
     const loop = (now) => {
       this.tick(now);
+      if (this.dirty) this.draw3d();
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
@@ -153,7 +160,8 @@ export class Replay {
       span.append(i, document.createTextNode(`contact: ${name}`));
       legend.appendChild(span);
     }
-    legend.appendChild(el('span', {}, 'orange: ball and its recorded path; grey block: the robot base (world origin). Drag to orbit, wheel to zoom.'));
+    legend.appendChild(el('span', {}, 'orange: ball and its recorded path; red: racket and its path; grey: the arm\'s links ' +
+      '(from the DH table and the recorded joint angles), hanging from the base (world origin). Drag to orbit, wheel to zoom.'));
     parent.appendChild(legend);
   }
 
@@ -186,7 +194,7 @@ export class Replay {
     this.controls = new OrbitControls(cam, this.renderer.domElement);
     this.controls.target.set(0, -(d + L / 2) + 1.3, topZ - 0.3);
     this.controls.update();
-    this.controls.addEventListener('change', () => this.render());
+    this.controls.addEventListener('change', () => { this.dirty = true; });
     scene.add(new AmbientLight(0xffffff, 0.75));
     const sun = new DirectionalLight(0xffffff, 1.2);
     sun.position.set(1, 2, 4);
@@ -224,6 +232,25 @@ export class Replay {
     this.racketMesh = new Mesh(new CylinderGeometry(0.08, 0.08, 0.01, 32), new MeshLambertMaterial({ color: 0xc0392b }));
     this.racketMesh.visible = false;
     scene.add(this.racketMesh);
+    // The arm: one cylinder per non-degenerate segment of the chain, a sphere at each joint.
+    this.linkMeshes = [];
+    this.jointMeshes = [];
+    if (this.chain) {
+      const linkMat = new MeshLambertMaterial({ color: 0x8a939c });
+      const jointMat = new MeshLambertMaterial({ color: 0x3d4852 });
+      for (let i = 0; i < 9; ++i) {
+        const m = new Mesh(new CylinderGeometry(0.035, 0.035, 1, 16), linkMat);
+        m.visible = false;
+        scene.add(m);
+        this.linkMeshes.push(m);
+      }
+      for (let i = 0; i < 9; ++i) {
+        const m = new Mesh(new SphereGeometry(0.045, 16, 10), jointMat);
+        m.visible = false;
+        scene.add(m);
+        this.jointMeshes.push(m);
+      }
+    }
     this.trialObjects = [];
   }
 
@@ -278,6 +305,12 @@ export class Replay {
     this.ball = ballAt(this.keys, this.t);
     const r = racketAt(this.racketSamples, this.t);
     this.racket = r ? { p: [r[1], r[2], r[3]], n: [r[4], r[5], r[6]] } : null;
+    // The joint angles, interpolated like the racket between samples (exact at a sample).
+    this.arm = null;
+    if (r && r.length >= 14 && this.chain) {
+      const q = r.slice(7, 14);
+      this.arm = { q, ...this.chain.pose(q) };
+    }
     if (this.slider && this.t1 > this.t0) {
       this.slider.value = String(Math.round(((this.t - this.t0) / (this.t1 - this.t0)) * 1000));
     }
@@ -316,10 +349,12 @@ export class Replay {
       (near ? `   at contact with ${near.surface}` : '') + '\n' +
       `contacts: ${this.contacts.map((c) => `${c.surface} @ ${c.t.toFixed(4)} s`).join(', ') || 'none'}\n` +
       (this.racket ? `racket = (${this.racket.p.map((v) => v.toFixed(4)).join(', ')}) m`
-        : 'racket: not in this trace (no arm in the run); arm links are not drawn by this viewer');
+        : 'racket: not in this trace (no arm in the run)') +
+      (this.arm ? `\nq = (${this.arm.q.map((v) => v.toFixed(3)).join(', ')}) rad` : this.racket ? '\narm: this trace has no joint angles, only the racket is drawn' : '');
     this.view.setAttribute('data-t', String(this.t));
     if (!this.webgl) return;
     this.ballMesh.position.set(b[0], b[1], b[2]);
+    this.dirty = true;
     if (this.racket) {
       this.racketMesh.visible = true;
       this.racketMesh.position.set(...this.racket.p);
@@ -328,7 +363,35 @@ export class Replay {
     } else {
       this.racketMesh.visible = false;
     }
-    this.renderer.render(this.scene, this.camera);
+    this.drawArm();
+  }
+
+  // Draws the scene now (the animation loop does it once a frame when something changed).
+  draw3d() {
+    this.dirty = false;
+    if (this.webgl) this.renderer.render(this.scene, this.camera);
+  }
+
+  drawArm() {
+    const pts = this.arm ? this.arm.points : [];
+    let k = 0;
+    for (let i = 0; i + 1 < pts.length && k < this.linkMeshes.length; ++i) {
+      const a = new Vector3(...pts[i]), b = new Vector3(...pts[i + 1]);
+      const len = a.distanceTo(b);
+      if (len < 1e-6) continue;  // coincident DH origins
+      const m = this.linkMeshes[k++];
+      m.visible = true;
+      m.position.copy(a).add(b).multiplyScalar(0.5);
+      m.scale.set(1, len, 1);
+      m.quaternion.setFromUnitVectors(new Vector3(0, 1, 0), b.sub(a).normalize());
+    }
+    for (; k < this.linkMeshes.length; ++k) this.linkMeshes[k].visible = false;
+    // Joints: the shoulder and the link origins (not the base nor the racket centre).
+    this.jointMeshes.forEach((m, i) => {
+      const p = pts[i + 1];
+      m.visible = !!p && i + 2 < pts.length;
+      if (m.visible) m.position.set(...p);
+    });
   }
 
   // Ball position as drawn (the mesh), for tests.
