@@ -174,9 +174,15 @@ async function runCase(caseName, kind, runDir, dumpPath) {
     // Colouring by primitive once the records carry "<agent>.primitive" (from the log itself).
     const dump0 = JSON.parse(readFileSync(dumpPath, 'utf8'));
     const primName = [...new Set(dump0.trials.flatMap((t) => Object.keys(t.metric)))].find((n) => /\.primitive$/.test(n));
-    check(st.maps.colourBy === (primName ? 'primitive' : 'outcome'), `map: coloured by ${st.maps.colourBy}, the log has ${primName ?? 'no primitive metric'}`);
     const agentTrials = dump0.trials.filter((t) => t.agent);
-    if (agentTrials.length) await checkAgent(page, st, dump0, check);
+    check(st.maps.colourBy === (primName || agentTrials.length ? 'primitive' : 'outcome'),
+      `map: coloured by ${st.maps.colourBy}, the log has ${primName ?? 'no primitive metric'} and ${agentTrials.length} agent records`);
+    if (agentTrials.length) {
+      await checkAgent(page, st, dump0, check);
+    } else {
+      check(st.absent.some((t) => t.startsWith('No trial has a learning agent\'s record')), 'hitting maps: absence not stated');
+      check(st.absent.some((t) => t.startsWith('No trial records a CrKR cost')), 'CrKR: absence not stated');
+    }
     if (primName && kind === 'run' && !agentTrials.length) {
       const ids = new Set(dump0.trials.map((t) => t.metric[primName]).filter((v) => v !== undefined));
       check(st.usage.rows === ids.size, `usage: ${st.usage.rows} primitives in the table, the log has ${ids.size}`);

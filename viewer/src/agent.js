@@ -17,6 +17,12 @@ export const kTopPrimitives = 6;
 const kTopColours = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b'];
 const kOtherColour = '#b0b0b0';
 
+/// The colour of primitive `id` on every map, given the most dominant ones (`top`).
+export function primitiveColour(id, top) {
+  const k = top.indexOf(id);
+  return k >= 0 ? kTopColours[k] : kOtherColour;
+}
+
 function el(tag, attrs = {}, text) {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
@@ -89,10 +95,7 @@ export function drawHittingMaps(parent, data) {
   }
   const top = topPrimitives(trials.filter((x) => x.a.hit));
   out.top = top.map((p) => p.id);
-  const colourOf = (id) => {
-    const k = out.top.indexOf(id);
-    return k >= 0 ? kTopColours[k] : kOtherColour;
-  };
+  const colourOf = (id) => primitiveColour(id, out.top);
   const ba = beforeAfter(data, trials);
   out.split = ba.split;
   parent.appendChild(el('p', { class: 'note' },
@@ -121,12 +124,13 @@ export function drawHittingMaps(parent, data) {
     const box = el('div', { class: 'map hit-map', id: `hitmap-${grp.id}` });
     box.appendChild(el('div', { class: 'title' }, `${grp.label} (${grp.trials.length} hitting points` +
       (data.runs.length > 1 ? ` over ${data.runs.length} seeds)` : ')')));
+    box.appendChild(el('div', { class: 'note' }, 'seen from the robot: +x to the left, +z up [m]'));
     const s = svg('svg', { width: Wpx.toFixed(0), height: Hpx.toFixed(0), viewBox: `0 0 ${Wpx.toFixed(2)} ${Hpx.toFixed(2)}`, 'data-group': grp.id });
     s.appendChild(svg('rect', { x: 0, y: 0, width: Wpx.toFixed(2), height: Hpx.toFixed(2), fill: '#fbfcfd', stroke: '#d6dbe3' }));
     // The table top's height across its width, for reference.
     s.appendChild(svg('line', { x1: sx(g.table_width_m / 2), y1: sz(topZ), x2: sx(-g.table_width_m / 2), y2: sz(topZ), stroke: '#1f5f9e', 'stroke-width': 3 }));
-    const tl = svg('text', { x: (Number(sx(-g.table_width_m / 2)) - 4).toFixed(2), y: (Number(sz(topZ)) + 14).toFixed(2), 'font-size': 10, fill: '#1f5f9e', 'text-anchor': 'end' });
-    tl.textContent = 'table top';
+    const tl = svg('text', { x: (Number(sx(g.table_width_m / 2)) + 2).toFixed(2), y: (Number(sz(topZ)) - 4).toFixed(2), 'font-size': 10, fill: '#1f5f9e' });
+    tl.textContent = 'table top (height, across its width)';
     s.appendChild(tl);
     const by = {};
     // Grey first, so the coloured points stay on top.
@@ -140,9 +144,6 @@ export function drawHittingMaps(parent, data) {
         `trial ${x.t.i}: primitive ${id}, hit at (${x.a.hit.map((v) => v.toFixed(3)).join(', ')}) m`;
       s.appendChild(c);
     }
-    const ax = svg('text', { x: (Wpx - 6).toFixed(2), y: (Hpx - 6).toFixed(2), 'font-size': 10, fill: '#333333', 'text-anchor': 'end' });
-    ax.textContent = 'seen from the robot: \u2190 +x, \u2191 +z';
-    s.appendChild(ax);
     // Ticks every 0.25 m.
     for (let v = Math.ceil(xmin / 0.25) * 0.25; v <= xmax; v += 0.25) {
       const t = svg('text', { x: sx(v), y: 11, 'font-size': 9, fill: '#777777', 'text-anchor': 'middle' });
@@ -163,7 +164,7 @@ export function drawHittingMaps(parent, data) {
     const span = el('span');
     const i = el('i');
     i.style.background = kTopColours[k];
-    span.append(i, document.createTextNode(`primitive ${p.id} (dominant in ${p.count} trials)`));
+    span.append(i, document.createTextNode(`primitive ${p.id} (dominant in ${p.count} trial${p.count === 1 ? '' : 's'})`));
     legend.appendChild(span);
   });
   const others = new Set(trials.filter((x) => x.a.hit && !out.top.includes(x.a.dominant)).map((x) => x.a.dominant));

@@ -105,7 +105,7 @@ function main() {
   const steps = [
     ['curves', () => sectionCurves(data)],
     ['hitting maps', () => { state.hitting = drawHittingMaps(document.getElementById('maps-body'), data); }],
-    ['maps', () => { state.maps = drawMaps(document.getElementById('maps-body'), data); }],
+    ['maps', () => { state.maps = drawMaps(document.getElementById('maps-body'), data, state.hitting ? state.hitting.top : []); }],
     ['usage', () => {
       const body = document.getElementById('usage-body');
       state.usage = drawAgentUsage(body, data, state.charts) ?? drawUsage(body, data);

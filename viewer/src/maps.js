@@ -4,6 +4,7 @@
 // that records "<agent>.primitive" in its trial metrics. Until one does, the points are
 // coloured by the referee's outcome and the page says so.
 import { phaseOrder } from './curves.js';
+import { primitiveColour } from './agent.js';
 
 const NS = 'http://www.w3.org/2000/svg';
 export const kOutcomeColours = {
@@ -35,7 +36,8 @@ function note(parent, cls, text) {
   parent.appendChild(p);
 }
 
-export function drawMaps(parent, data) {
+// top: the most dominant primitives (agent.js), so both maps colour a primitive alike.
+export function drawMaps(parent, data, top = []) {
   const out = { colourBy: null, panels: [] };
   if (!parent) return out;
   const h = document.createElement('h3');
@@ -47,13 +49,16 @@ export function drawMaps(parent, data) {
     return out;
   }
   const metric = primitiveMetricName(data);
-  out.colourBy = metric ? 'primitive' : 'outcome';
-  if (metric) {
+  const agent = all.some((t) => t.agent && t.agent.dominant !== null);
+  out.colourBy = metric || agent ? 'primitive' : 'outcome';
+  if (agent) {
+    note(parent, 'note', 'Points coloured by the trial\'s dominant primitive (its agent record).');
+  } else if (metric) {
     note(parent, 'note', `Points coloured by the primitive id in the trial metric "${metric}".`);
   } else {
     note(parent, 'absent',
       'No learning agent has run: no trial records a primitive id (a metric named "<agent>.primitive"), ' +
-      'and no arm records hitting points. The paper\'s Fig. 10 (hitting manifold of the dominant primitives ' +
+      'and no trial has a learning agent\'s record (TrialRecord.agent). The paper\'s Fig. 10 (hitting manifold of the dominant primitives ' +
       'before and after training) cannot be drawn from this run. Shown instead: where each serve landed on ' +
       'the robot\'s court (circles) and where each return landed (squares), coloured by the referee\'s outcome.');
   }
@@ -70,6 +75,11 @@ export function drawMaps(parent, data) {
   parent.appendChild(wrap);
   const usedKeys = new Set();
   const colourOf = (t) => {
+    if (agent) {
+      const id = t.agent ? t.agent.dominant : null;
+      if (id === null || id === undefined) return ['no primitive', '#000000'];
+      return top.includes(id) ? [`primitive ${id}`, primitiveColour(id, top)] : ['other primitives', primitiveColour(id, top)];
+    }
     if (metric) {
       const id = t.metrics[metric];
       if (id === undefined) return ['none', '#bbbbbb'];
@@ -134,7 +144,8 @@ export function drawMaps(parent, data) {
   }
   const legend = document.createElement('div');
   legend.className = 'legend';
-  for (const k of [...usedKeys].sort()) {
+  const rank = (k) => { const m = /^primitive (\d+)\|/.exec(k); return m ? top.indexOf(Number(m[1])) : 99; };
+  for (const k of [...usedKeys].sort((a, b) => rank(a) - rank(b) || a.localeCompare(b))) {
     const [key, colour] = k.split('|');
     const span = document.createElement('span');
     const i = document.createElement('i');

@@ -188,11 +188,11 @@ export class Replay {
     this.scene = scene;
     const cam = new PerspectiveCamera(45, width / height, 0.05, 50);
     cam.up.set(0, 0, 1);
-    // From beside the table on the robot's right, high enough to see the whole flight.
-    cam.position.set(4.6, -0.5, 1.3);
+    // From behind the robot's right shoulder, so the arm is near and the whole flight in view.
+    cam.position.set(2.9, 1.1, 0.35);
     this.camera = cam;
     this.controls = new OrbitControls(cam, this.renderer.domElement);
-    this.controls.target.set(0, -(d + L / 2) + 1.3, topZ - 0.3);
+    this.controls.target.set(0, -(d + L / 2) + 0.6, topZ + 0.1);
     this.controls.update();
     this.controls.addEventListener('change', () => { this.dirty = true; });
     scene.add(new AmbientLight(0xffffff, 0.75));
