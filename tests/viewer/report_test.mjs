@@ -115,9 +115,13 @@ async function checkAgent(page, st, dump, check) {
     check(h.pruned.includes(`${events} pruning event`), `pruning: summary "${h.pruned}", the log has ${events} pruning events`);
   }
   // CrKR.
-  const withCost = dump.trials.filter((t) => t.agent && t.agent.distance_m !== null);
-  check(h.cost === withCost.length && withCost.length > 0, `CrKR cost chart: ${h.cost} points, the log has ${withCost.length}`);
-  check(h.hit === dump.trials.filter((t) => t.agent).length, `CrKR hit-rate chart: ${h.hit} points`);
+  const withCost = dump.trials.filter((t) => t.agent && (t.agent.distance_m !== null || t.agent.crkr_cost !== null));
+  if (withCost.length) {
+    check(h.cost === withCost.length, `CrKR cost chart: ${h.cost} points, the log has ${withCost.length}`);
+    check(h.hit === dump.trials.filter((t) => t.agent).length, `CrKR hit-rate chart: ${h.hit} points`);
+  } else {
+    check(h.cost === null && st.absent.some((t) => t.startsWith('No trial records a CrKR cost')), 'CrKR: no cost in the log, but the page draws one or does not say so');
+  }
 }
 
 async function runCase(caseName, kind, runDir, dumpPath) {

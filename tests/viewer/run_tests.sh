@@ -36,6 +36,28 @@ quiet "$ttsim" report "$work/racket"
 # A learning agent's per-trial records (AgentTrialRecord) over seed 1's real trials.
 quiet "$agent_fixture" "$work/seeds/seed-1" "$work/agent"
 quiet "$ttsim" report "$work/agent"
+# A real MoMP run (plugins/momp_agent), as P5 (scenarios/paper/p5_momp_300.pbtxt) but small: a
+# 30-stroke library from a 40-trial teacher run, then untrained, train and test phases.
+sed -e 's/trials: 420/trials: 40/' "$src/scenarios/paper/demos_sim300.pbtxt" > "$work/demos.pbtxt"
+quiet "$ttsim" run "$work/demos.pbtxt" --out "$work/demos" --quiet
+quiet "$ttsim" library "$work/demos" --successful-only --max 30 --out "$work/lib.pb"
+cat > "$work/momp.pbtxt" <<EOF
+schema_version: 1
+name: "momp_small"
+seed: 1
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+study {
+  phase { name: "untrained" trials: 15 }
+  phase { name: "train" trials: 40 learning: true }
+  phase { name: "test" trials: 15 }
+}
+plugin { name: "momp" type: "momp_player" config: "library: '$work/lib.pb' planner { drag_k_per_m: 0 }" }
+recording { trace_rate_hz: 120 trace_max_trials: 3 }
+EOF
+quiet "$ttsim" run "$work/momp.pbtxt" --out "$work/momp" --quiet --report
 # The example sweep, shortened to 8 trials a run (each trial serves, hits and lands).
 sed -e "s|^base_scenario: .*|base_scenario: \"$src/scenarios/default.pbtxt\"|" -e 's/^trials: .*/trials: 8/' \
   "$src/scenarios/sweeps/restitution.pbtxt" > "$work/restitution.pbtxt"
@@ -76,10 +98,12 @@ node "$here/curves_test.mjs" "$src" || fail=1
 "$dump" "$work/seeds/seed-1/log.ttlog" > "$work/seeds.dump.json"
 "$dump" "$work/racket/log.ttlog" > "$work/racket.dump.json"
 "$dump" "$work/agent/log.ttlog" > "$work/agent.dump.json"
+"$dump" "$work/momp/log.ttlog" > "$work/momp.dump.json"
 node "$here/report_test.mjs" "$viewer" "$chromium" "$art" \
   default run "$work/default" "$work/default.dump.json" \
   racket run "$work/racket" "$work/racket.dump.json" \
   agent run "$work/agent" "$work/agent.dump.json" \
+  momp run "$work/momp" "$work/momp.dump.json" \
   seeds seeds "$work/seeds" "$work/seeds.dump.json" \
   table2 primitive "$work/table2" - \
   fig4 primitive "$work/fig4" - \
