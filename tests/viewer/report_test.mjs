@@ -66,6 +66,18 @@ async function checkAgent(page, st, dump, check) {
   }));
   check(groups, 'agent: the fixture run should have two phases');
   if (!groups) return;
+  if (!dump.trials.some((t) => t.agent && t.agent.dominant !== null)) {
+    // CrKR alone: no primitives to map or count.
+    check(h.hitting && h.hitting.panels.length === 0, 'agent maps: drawn without a dominant primitive');
+    check(st.absent.some((t) => t.startsWith('The agent records no dominant primitive')), 'agent maps: absence not stated');
+    check(st.absent.some((t) => t.startsWith('Primitive usage: no trial records')), 'usage: absence not stated');
+  } else {
+    await checkPrimitives(h, dump, phases, groups, withHit, check);
+  }
+  checkCrkr(h, st, dump, check);
+}
+
+async function checkPrimitives(h, dump, phases, groups, withHit, check) {
   check(h.hitting && h.hitting.split === 'phase', `agent maps: split ${h.hitting && h.hitting.split}, expected by phase`);
   // The six most dominant, from the log.
   const counts = new Map();
@@ -114,7 +126,9 @@ async function checkAgent(page, st, dump, check) {
     const events = dump.trials.reduce((a, t) => a + (t.agent ? t.agent.pruned_now : 0), 0);
     check(h.pruned.includes(`${events} pruning event`), `pruning: summary "${h.pruned}", the log has ${events} pruning events`);
   }
-  // CrKR.
+}
+
+function checkCrkr(h, st, dump, check) {
   const withCost = dump.trials.filter((t) => t.agent && (t.agent.distance_m !== null || t.agent.crkr_cost !== null));
   if (withCost.length) {
     check(h.cost === withCost.length, `CrKR cost chart: ${h.cost} points, the log has ${withCost.length}`);
@@ -179,7 +193,8 @@ async function runCase(caseName, kind, runDir, dumpPath) {
     const dump0 = JSON.parse(readFileSync(dumpPath, 'utf8'));
     const primName = [...new Set(dump0.trials.flatMap((t) => Object.keys(t.metric)))].find((n) => /\.primitive$/.test(n));
     const agentTrials = dump0.trials.filter((t) => t.agent);
-    check(st.maps.colourBy === (primName || agentTrials.length ? 'primitive' : 'outcome'),
+    const dominated = agentTrials.some((t) => t.agent.dominant !== null);
+    check(st.maps.colourBy === (primName || dominated ? 'primitive' : 'outcome'),
       `map: coloured by ${st.maps.colourBy}, the log has ${primName ?? 'no primitive metric'} and ${agentTrials.length} agent records`);
     if (agentTrials.length) {
       await checkAgent(page, st, dump0, check);
@@ -194,7 +209,7 @@ async function runCase(caseName, kind, runDir, dumpPath) {
         .reduce((a, r) => a + [...r.cells].slice(1).reduce((b, c) => b + Number(c.textContent), 0), 0));
       check(counted === dump0.trials.length, `usage: counts add up to ${counted}, the log has ${dump0.trials.length} trials`);
     }
-    if (st.maps.colourBy === 'outcome') {
+    if (st.maps.colourBy === 'outcome' && !agentTrials.length) {
       check(st.absent.some((t) => t.includes('Fig. 10') && t.includes('<agent>.primitive')),
         'map: the page does not say that the primitive data is absent');
       check(st.absent.some((t) => t.startsWith('Primitive usage: no trial records')), 'usage: absence not stated');

@@ -58,6 +58,10 @@ plugin { name: "momp" type: "momp_player" config: "library: '$work/lib.pb' plann
 recording { trace_rate_hz: 120 trace_max_trials: 3 }
 EOF
 quiet "$ttsim" run "$work/momp.pbtxt" --out "$work/momp" --quiet --report
+# A real CrKR run (plugins/crkr_agent): P4 (scenarios/paper/p4_crkr.pbtxt) with 40 learning trials.
+sed -e 's/trials: 1000/trials: 40/' "$src/scenarios/paper/p4_crkr.pbtxt" > "$work/crkr.pbtxt"
+echo 'recording { trace_rate_hz: 120 trace_max_trials: 2 }' >> "$work/crkr.pbtxt"
+quiet "$ttsim" run "$work/crkr.pbtxt" --out "$work/crkr" --quiet --report
 # The example sweep, shortened to 8 trials a run (each trial serves, hits and lands).
 sed -e "s|^base_scenario: .*|base_scenario: \"$src/scenarios/default.pbtxt\"|" -e 's/^trials: .*/trials: 8/' \
   "$src/scenarios/sweeps/restitution.pbtxt" > "$work/restitution.pbtxt"
@@ -99,11 +103,13 @@ node "$here/curves_test.mjs" "$src" || fail=1
 "$dump" "$work/racket/log.ttlog" > "$work/racket.dump.json"
 "$dump" "$work/agent/log.ttlog" > "$work/agent.dump.json"
 "$dump" "$work/momp/log.ttlog" > "$work/momp.dump.json"
+"$dump" "$work/crkr/log.ttlog" > "$work/crkr.dump.json"
 node "$here/report_test.mjs" "$viewer" "$chromium" "$art" \
   default run "$work/default" "$work/default.dump.json" \
   racket run "$work/racket" "$work/racket.dump.json" \
   agent run "$work/agent" "$work/agent.dump.json" \
   momp run "$work/momp" "$work/momp.dump.json" \
+  crkr run "$work/crkr" "$work/crkr.dump.json" \
   seeds seeds "$work/seeds" "$work/seeds.dump.json" \
   table2 primitive "$work/table2" - \
   fig4 primitive "$work/fig4" - \

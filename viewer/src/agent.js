@@ -93,6 +93,12 @@ export function drawHittingMaps(parent, data) {
       'agent writes them; the analytic player does not.'));
     return out;
   }
+  if (!trials.some((x) => x.a.dominant !== null && x.a.dominant !== undefined)) {
+    parent.appendChild(el('p', { class: 'absent' },
+      'The agent records no dominant primitive (a CrKR agent generalises one stroke, it mixes no library): ' +
+      'there is no map of the dominant primitives to draw.'));
+    return out;
+  }
   const top = topPrimitives(trials.filter((x) => x.a.hit));
   out.top = top.map((p) => p.id);
   const colourOf = (id) => primitiveColour(id, out.top);
@@ -167,7 +173,7 @@ export function drawHittingMaps(parent, data) {
     span.append(i, document.createTextNode(`primitive ${p.id} (dominant in ${p.count} trial${p.count === 1 ? '' : 's'})`));
     legend.appendChild(span);
   });
-  const others = new Set(trials.filter((x) => x.a.hit && !out.top.includes(x.a.dominant)).map((x) => x.a.dominant));
+  const others = new Set(trials.filter((x) => x.a.hit && x.a.dominant !== null && !out.top.includes(x.a.dominant)).map((x) => x.a.dominant));
   if (others.size) {
     const span = el('span');
     const i = el('i');
@@ -215,7 +221,8 @@ function trailingMean(values, w) {
 /// has one (the page then falls back to the "<agent>.primitive" metric, usage.js).
 export function drawAgentUsage(parent, data, charts) {
   const trials = agentTrials(data);
-  if (!parent || !trials.length) return null;
+  // Without a dominant primitive in any record (CrKR alone) the metric-based section says so.
+  if (!parent || !trials.some((x) => x.a.dominant !== null && x.a.dominant !== undefined)) return null;
   const out = { source: 'agent', rows: 0, counts: {}, phases: [], pruned: null, prunedFraction: null, active: null };
   const phases = phaseOrder(data.runs, data.phases).filter((ph) => trials.some((x) => x.t.phase === ph));
   out.phases = phases;
