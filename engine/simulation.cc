@@ -1,6 +1,7 @@
 #include "engine/simulation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -262,12 +263,17 @@ void Simulation::zeno(TimeNs t) {
 
 void Simulation::handle(Event& e) {
   EngineContext& ctx = *contexts_[e.key.source];
+  // Wall time of the handler, only when asked for (never part of the simulation's state).
+  const auto wall_start =
+      handler_timer_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  std::uint32_t ran = e.key.source;
   switch (e.kind) {
     case Kind::kTimer: {
       Timer& tm = timers_[e.ref];
       if (tm.cancelled) return;
       hashEvent(e);
       tm.cancelled = true;  // one-shot
+      ran = tm.source;
       tm.handler(*contexts_[tm.source]);
       break;
     }
@@ -284,6 +290,7 @@ void Simulation::handle(Event& e) {
       next.key = makeKey(t_next, timers_[e.ref].phase, timers_[e.ref].source);
       push(std::move(next));
       Timer& tm = timers_[e.ref];
+      ran = tm.source;
       tm.handler(*contexts_[tm.source]);
       break;
     }
@@ -291,6 +298,7 @@ void Simulation::handle(Event& e) {
       hashEvent(e);
       ++stats_.deliveries;
       const Subscription& sub = topics_[e.topic].subs[e.ref];
+      ran = sub.subscriber;
       sub.handler(*contexts_[sub.subscriber], e.env);
       break;
     }
@@ -301,10 +309,13 @@ void Simulation::handle(Event& e) {
       break;
     }
   }
-  if (observer_) {
-    static constexpr std::string_view kNames[] = {"timer", "periodic", "delivery", "state"};
-    observer_(e.key, kNames[static_cast<int>(e.kind)]);
+  static constexpr std::string_view kNames[] = {"timer", "periodic", "delivery", "state"};
+  if (handler_timer_) {
+    const auto wall = std::chrono::steady_clock::now() - wall_start;
+    handler_timer_(ran, kNames[static_cast<int>(e.kind)],
+                   std::chrono::duration_cast<std::chrono::nanoseconds>(wall).count());
   }
+  if (observer_) observer_(e.key, kNames[static_cast<int>(e.kind)]);
 }
 
 TrialStats Simulation::runTrial(std::uint32_t index, proto::TrialRecord& record,

@@ -237,6 +237,13 @@ class Simulation {
   /// Optional observer of every handled event (tests, tracing). Called after the handler.
   using EventObserver = std::function<void(const EventKey&, std::string_view what)>;
   void setEventObserver(EventObserver obs) { observer_ = std::move(obs); }
+  /// Optional wall-clock timer of every handler (hardware sessions' cycle budget): called
+  /// after each handler with the index of the component whose code ran (0 = the engine,
+  /// i = components()[i - 1]; for a delivery, the subscriber), the event kind and the
+  /// handler's wall time in ns. Read-only: nothing it sees enters a digest or the record.
+  using HandlerTimer =
+      std::function<void(std::uint32_t component, std::string_view what, std::int64_t wall_ns)>;
+  void setHandlerTimer(HandlerTimer timer) { handler_timer_ = std::move(timer); }
 
  private:
   friend class EngineContext;
@@ -322,6 +329,7 @@ class Simulation {
   proto::TrialRecord* record_ = nullptr;
   TrialStats stats_;
   EventObserver observer_;
+  HandlerTimer handler_timer_;
 };
 
 }  // namespace ttsim

@@ -31,7 +31,7 @@ WamAgent::WamAgent(AgentConfig config, AgentPlant& plant, DatagramPort& udp)
   if (config_.rate_hz == 0 || config_.hold_after_ticks == 0 || config_.idle_after_ticks == 0) {
     throw std::invalid_argument("WamAgent: rate and ladder thresholds must be positive");
   }
-  q_des_ = q_held_ = plant_.q();
+  q_des_ = q_held_ = shield_.intoWindow(plant_.q());
 }
 
 void WamAgent::attachControl(std::unique_ptr<StreamChannel> channel) {
@@ -52,14 +52,25 @@ void WamAgent::enterHold(FaultCode why) {
   if (mode_ == AGENT_HOLD) return;
   if (mode_ == AGENT_IDLE || mode_ == AGENT_FAULT) return;
   ++hold_entries_;
-  q_held_ = plant_.q();
+  q_held_ = shield_.intoWindow(plant_.q());
+  if (mode_ == AGENT_ACTIVE && have_prev_ && !segment_.torque_mode &&
+      qd_des_.cwiseAbs().maxCoeff() > 0.0) {
+    // A controlled stop from the current desired state; q_held_ is where it will land.
+    braking_ = true;
+    Vector7d q_stop = q_des_;
+    for (int i = 0; i < kDof; ++i) {
+      const double a = shield_.limits().qdd_max_radps2[i];
+      if (std::isfinite(a)) q_stop[i] += qd_des_[i] * std::abs(qd_des_[i]) / (2 * a);
+    }
+    q_held_ = shield_.intoWindow(q_stop);
+  }
   hold_since_tick_ = k_;
   have_segment_ = false;
   setMode(AGENT_HOLD, why);
 }
 
 void WamAgent::endSession(FaultCode why) {
-  q_held_ = plant_.q();
+  if (!braking_) q_held_ = shield_.intoWindow(plant_.q());
   session_id_ = 0;
   have_segment_ = false;
   orphaned_ = false;
@@ -116,7 +127,7 @@ ControlReply WamAgent::handle(const ControlRequest& r) {
       last_host_seq_ = 0;
       std::fill(link_ring_.begin(), link_ring_.end(), 0);
       std::fill(cmd_ring_.begin(), cmd_ring_.end(), 0);
-      q_held_ = plant_.q();
+      q_held_ = shield_.intoWindow(plant_.q());
       hold_since_tick_ = k_;
       setMode(AGENT_CONNECTED, FAULT_NONE);
       if (on_hello) on_hello(static_cast<std::uint16_t>(r.hello().udp_port()));
@@ -148,7 +159,7 @@ ControlReply WamAgent::handle(const ControlRequest& r) {
         return fail("link quality " + std::to_string(linkQuality()) + " below " +
                     std::to_string(config_.arm_quality));
       }
-      q_ref_ = plant_.q();
+      q_ref_ = shield_.intoWindow(plant_.q());
       q_ref_tick_ = k_;
       hold_since_tick_ = k_;
       q_held_ = q_ref_;
@@ -182,7 +193,7 @@ ControlReply WamAgent::handle(const ControlRequest& r) {
       return rep;
     case ControlRequest::kFaultReset:
       if (mode_ != AGENT_FAULT) return fail("FAULT_RESET: not in FAULT");
-      q_held_ = plant_.q();
+      q_held_ = shield_.intoWindow(plant_.q());
       hold_since_tick_ = k_;
       setMode(session_id_ ? AGENT_HOLD : AGENT_IDLE, FAULT_NONE);
       return rep;
@@ -269,7 +280,7 @@ void WamAgent::acceptCommand(const Datagram& d) {
   // controller (drake --start_command_guard): fault.
   if (mode_ == AGENT_CONNECTED) {
     drops_.set_rejected(drops_.rejected() + 1);
-    q_held_ = plant_.q();
+    q_held_ = shield_.intoWindow(plant_.q());
     setMode(AGENT_FAULT, FAULT_START_GUARD);
     return;
   }
@@ -303,6 +314,8 @@ void WamAgent::acceptCommand(const Datagram& d) {
     setMode(AGENT_ACTIVE, FAULT_NONE);
   }
   if (sr.clamp_flags) ++clamp_events_;
+  segment_clamped_ = (sr.clamp_flags & CLAMP_POSITION) != 0;
+  braking_ = false;
   clamp_flags_ |= sr.clamp_flags;
   segment_ = seg;
   have_segment_ = true;
@@ -322,15 +335,21 @@ void WamAgent::computeDesired() {
     if (k_ - last_fresh_cmd_tick_ > static_cast<std::int64_t>(expire_ticks_)) {
       enterHold(FAULT_CMD_TIMEOUT);
     } else if (have_segment_) {
-      Vector7d q, qd;
-      if (segment_.evaluate(k_, dt, q, qd)) {
+      Vector7d q, qd, qdd;
+      if (segment_.evaluate(k_, dt, q, qd, qdd)) {
         q_des_ = q;
         qd_des_ = qd;
+        // Clamped points no longer match their velocities: no acceleration from them.
+        if (segment_clamped_) qdd.setZero();
+        // The segment's acceleration is the plant's feed-forward (without it a stiff,
+        // lightly damped joint servo lags the reference and then overshoots it).
+        qdd_des_ = qdd.cwiseMax(-shield_.limits().qdd_max_radps2).cwiseMin(shield_.limits().qdd_max_radps2);
       } else {
         // Past the segment: constant velocity decaying to zero (FCI's model of a lost packet).
         const Vector7d base_q = have_prev_ ? q_des_ : q;
         qd_des_ = (have_prev_ ? qd_des_ : qd) * config_.extrapolation_decay;
         q_des_ = base_q + qd_des_ * dt;
+        qdd_des_.setZero();
         clamp_flags_ |= CLAMP_EXTRAPOLATED;
         ++extrapolated_;
       }
@@ -342,9 +361,18 @@ void WamAgent::computeDesired() {
         const bool step_ok =
             (have_prev_ && shield_.stepOk(q_des_prev_, q_des_, k_ - q_des_prev_tick_, nullptr)) ||
             shield_.stepOk(plant_.q(), q_des_, 1, &reason);
-        if (!shield_.clampPosition(q_des_, clamp_flags_, &reason) || !step_ok) {
+        if (have_prev_) shield_.brakeBeforeEdges(q_des_prev_, q_des_, qd_des_, qdd_des_, clamp_flags_);
+        const Vector7d q_unclamped = q_des_;
+        if (!shield_.clampState(q_des_, qd_des_, clamp_flags_, &reason) || !step_ok) {
           drops_.set_rejected(drops_.rejected() + 1);
+          if (have_prev_) {  // the stop starts from the last accepted desired state
+            q_des_ = q_des_prev_;
+            qd_des_ = qd_des_prev_;
+          }
           enterHold(FAULT_CMD_REJECTED);
+        }
+        for (int i = 0; i < kDof; ++i) {
+          if (q_des_[i] != q_unclamped[i]) qdd_des_[i] = 0.0;
         }
       }
     }
@@ -358,15 +386,47 @@ void WamAgent::computeDesired() {
       k_ - orphan_tick_ > static_cast<std::int64_t>(config_.idle_after_ticks)) {
     endSession(FAULT_CONTROL_CLOSED);
   }
-  if (mode_ != AGENT_ACTIVE) {
+  if (mode_ != AGENT_ACTIVE && braking_) {
+    brakeStep(dt);
+    tau_ff_.setZero();
+    have_prev_ = false;
+  } else if (mode_ != AGENT_ACTIVE) {
     q_des_ = (mode_ == AGENT_ARMED) ? q_ref_ : q_held_;
     qd_des_.setZero();
+    qdd_des_.setZero();
     tau_ff_.setZero();
     have_prev_ = false;
   } else {
     q_des_prev_ = q_des_;
+    qd_des_prev_ = qd_des_;
     q_des_prev_tick_ = k_;
     have_prev_ = true;
+  }
+}
+
+void WamAgent::brakeStep(double dt) {
+  bool moving = false;
+  for (int i = 0; i < kDof; ++i) {
+    const double a = shield_.limits().qdd_max_radps2[i];
+    const double v = qd_des_[i];
+    const double dv = std::isfinite(a) ? std::min(std::abs(v), a * dt) : std::abs(v);
+    const double v_next = v - std::copysign(dv, v);
+    qdd_des_[i] = (v_next - v) / dt;
+    q_des_[i] += 0.5 * (v + v_next) * dt;
+    qd_des_[i] = v_next;
+    if (q_des_[i] < shield_.lo(i) || q_des_[i] > shield_.hi(i)) {
+      q_des_[i] = std::clamp(q_des_[i], shield_.lo(i), shield_.hi(i));
+      qd_des_[i] = 0.0;
+      qdd_des_[i] = 0.0;
+      clamp_flags_ |= CLAMP_POSITION;
+    }
+    moving = moving || qd_des_[i] != 0.0;
+  }
+  if (!moving) {
+    braking_ = false;
+    q_held_ = q_des_;
+    if (mode_ == AGENT_ARMED) q_ref_ = q_des_;
+    qdd_des_.setZero();
   }
 }
 
@@ -418,8 +478,8 @@ void WamAgent::tick(TimeNs now_ns) {
   // The plant applies this tick's desired state for one period.
   if (mode_ == AGENT_ACTIVE && have_segment_ && segment_.torque_mode) {
     plant_.torque(tau_ff_);
-  } else if (mode_ == AGENT_ACTIVE) {
-    plant_.track(q_des_, qd_des_, tau_ff_);
+  } else if (mode_ == AGENT_ACTIVE || braking_) {
+    plant_.track(q_des_, qd_des_, qdd_des_, tau_ff_);
   } else {
     plant_.hold(mode_ == AGENT_ARMED ? q_ref_ : q_held_);
   }

@@ -37,8 +37,10 @@ class AgentPlant {
   virtual Vector7d q() const = 0;
   virtual Vector7d qd() const = 0;
   virtual Vector7d torque() const = 0;
-  /// Track the desired state with `tau_ff` added (PD + feed-forward + gravity).
-  virtual void track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d& tau_ff) = 0;
+  /// Track the desired state (position, velocity, and the acceleration the plant's
+  /// feed-forward needs to follow it) with `tau_ff` added (PD + feed-forward + gravity).
+  virtual void track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d& qdd_des,
+                     const Vector7d& tau_ff) = 0;
   /// Hold `q_hold` at zero velocity.
   virtual void hold(const Vector7d& q_hold) = 0;
   /// Apply `tau` (saturated by the plant).
@@ -55,7 +57,8 @@ class MirrorPlant final : public AgentPlant {
   Vector7d q() const override { return q_; }
   Vector7d qd() const override { return qd_; }
   Vector7d torque() const override { return tau_; }
-  void track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d& tau_ff) override {
+  void track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d&,
+             const Vector7d& tau_ff) override {
     target_ = q_des;
     target_qd_ = qd_des;
     tau_ = tau_ff;
@@ -125,6 +128,8 @@ class WamAgent {
   const std::vector<AgentTransition>& transitions() const { return transitions_; }
   const Vector7d& heldQ() const { return q_held_; }
   const Vector7d& desiredQ() const { return q_des_; }
+  const Vector7d& desiredQd() const { return qd_des_; }
+  const Vector7d& desiredQdd() const { return qdd_des_; }
   double cmdSuccessRate() const;
   double linkQuality() const;
   const AgentConfig& config() const { return config_; }
@@ -143,6 +148,8 @@ class WamAgent {
   void drainDatagrams(bool& fresh_cmd, bool& fresh_any);
   void acceptCommand(const Datagram& d);
   void computeDesired();
+  /// One tick of a controlled stop: the desired velocity ramps to zero at qdd_max.
+  void brakeStep(double dt);
   void sendState(TimeNs now_ns);
 
   AgentConfig config_;
@@ -178,12 +185,19 @@ class WamAgent {
   std::int64_t q_ref_tick_ = 0;
 
   // Output of this tick.
-  Vector7d q_des_ = Vector7d::Zero(), qd_des_ = Vector7d::Zero(), tau_ff_ = Vector7d::Zero();
+  Vector7d q_des_ = Vector7d::Zero(), qd_des_ = Vector7d::Zero(), qdd_des_ = Vector7d::Zero(),
+           tau_ff_ = Vector7d::Zero();
   Vector7d q_held_ = Vector7d::Zero();
-  Vector7d q_des_prev_ = Vector7d::Zero();
+  Vector7d q_des_prev_ = Vector7d::Zero(), qd_des_prev_ = Vector7d::Zero();
   std::int64_t q_des_prev_tick_ = 0;
   bool have_prev_ = false;
   std::uint32_t clamp_flags_ = 0;
+  // A hold entered while the desired state moves is a controlled stop: from (q_des, qd_des)
+  // the velocity ramps to zero at qdd_max, then the arm holds where that lands (q_held_).
+  // Holding a moving arm at its measured posture would ask the servo for an instant stop:
+  // it overshoots, and the lightly damped wrist is thrown past its limits.
+  bool braking_ = false;
+  bool segment_clamped_ = false;  // the shield clamped a point of segment_: no feed-forward
 
   // Counters.
   DropCounters drops_;

@@ -16,6 +16,11 @@ using arm::StopReason;
 
 namespace {
 
+// Between trials: wait at most this long (well inside the agent's 500 ms hold-to-idle rung)
+// for every joint to slow below kRestSpeedRadps.
+constexpr int kSettleTicks = 150;
+constexpr double kRestSpeedRadps = 0.05;
+
 // A fixed desired state (the per-tick setpoints of proto::ArmCommand TRACK), as SimulatedArm.
 class SetpointTrajectory final : public arm::JointTrajectory {
  public:
@@ -418,14 +423,19 @@ void BridgeArm::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
                                    std::to_string(stops_.front().t_s) + " s: " + stops_.front().text);
     }
   }
-  // Between trials the arm holds explicitly; the next trial resumes.
+  // Between trials the arm holds explicitly (the agent brakes it to a stop) and the next
+  // trial starts once it is at rest: a trial may end mid-stroke, and the real arm cannot
+  // be reset like the simulated one. The wait is not part of any trial: nothing recorded.
   if (!replay_ && live_ && !link_dead_) {
     auto* l = static_cast<LiveLink*>(live_.get());
     if (l->session() && l->session()->last().mode == AGENT_ACTIVE) {
       try {
         l->session()->hold();
         RobotSample s;
-        l->session()->waitState(l->session()->last().tick + 1, s);
+        for (int i = 0; i < kSettleTicks; ++i) {
+          if (l->session()->waitState(l->session()->last().tick + 1, s) != WaitResult::kSample) break;
+          if (s.qd.cwiseAbs().maxCoeff() < kRestSpeedRadps) break;
+        }
       } catch (const HostError&) {
       }
     }

@@ -5,20 +5,22 @@
 namespace ttsim::hwb {
 namespace {
 
-// One tick's setpoint (q, qd; qdd = 0): the agent interpolates the host's segment itself.
+// One tick's desired state (q, qd, qdd): the agent interpolates the host's segment itself
+// and hands over its acceleration, which the computed-torque controller feeds forward.
 class Setpoint final : public arm::JointTrajectory {
  public:
-  Setpoint(const Vector7d& q, const Vector7d& qd) : q_(q), qd_(qd) {}
+  Setpoint(const Vector7d& q, const Vector7d& qd, const Vector7d& qdd = Vector7d::Zero())
+      : q_(q), qd_(qd), qdd_(qdd) {}
   void evaluate(double, Vector7d& q, Vector7d& qd, Vector7d& qdd) const override {
     q = q_;
     qd = qd_;
-    qdd.setZero();
+    qdd = qdd_;
   }
   double startTime_s() const override { return 0.0; }
   double endTime_s() const override { return 0.0; }
 
  private:
-  Vector7d q_, qd_;
+  Vector7d q_, qd_, qdd_;
 };
 
 }  // namespace
@@ -42,11 +44,12 @@ Vector7d SimbodyPlant::q() const { return arm_->state().q_rad; }
 Vector7d SimbodyPlant::qd() const { return arm_->state().qd_radps; }
 Vector7d SimbodyPlant::torque() const { return arm_->state().torque_Nm; }
 
-void SimbodyPlant::track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d&) {
+void SimbodyPlant::track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d& qdd_des,
+                         const Vector7d&) {
   // The computed-torque controller already adds inverse dynamics (gravity included); the
   // host's feed-forward is not added on top of it.
   holding_ = false;
-  arm_->commandTrajectory(std::make_shared<Setpoint>(q_des, qd_des), 0.0);
+  arm_->commandTrajectory(std::make_shared<Setpoint>(q_des, qd_des, qdd_des), 0.0);
 }
 
 void SimbodyPlant::hold(const Vector7d& q_hold) {

@@ -24,7 +24,8 @@ class SimbodyPlant final : public AgentPlant {
   Vector7d q() const override;
   Vector7d qd() const override;
   Vector7d torque() const override;
-  void track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d& tau_ff) override;
+  void track(const Vector7d& q_des, const Vector7d& qd_des, const Vector7d& qdd_des,
+             const Vector7d& tau_ff) override;
   void hold(const Vector7d& q_hold) override;
   void torque(const Vector7d& tau) override;
   void step() override;

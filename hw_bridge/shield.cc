@@ -25,6 +25,9 @@ JointLimits JointLimits::fromParams(const proto::ArmParams& p) {
     l.q_max_rad[i] = p.joint(i).q_max_rad();
     l.qd_max_radps[i] = p.joint(i).velocity_max_radps();
     l.tau_max_nm[i] = p.joint(i).torque_max_nm();
+    if (p.joint(i).acceleration_max_radps2() > 0) {
+      l.qdd_max_radps2[i] = p.joint(i).acceleration_max_radps2();
+    }
   }
   return l;
 }
@@ -111,6 +114,27 @@ bool Segment::evaluate(std::int64_t tick, double dt_s, Vector7d& q_out, Vector7d
   return true;
 }
 
+bool Segment::evaluate(std::int64_t tick, double dt_s, Vector7d& q_out, Vector7d& qd_out,
+                       Vector7d& qdd_out) const {
+  const bool inside = evaluate(tick, dt_s, q_out, qd_out);
+  qdd_out.setZero();
+  if (n <= 1 || tick < t0_tick || tick > endTick()) return inside;
+  const std::int64_t rel = tick - t0_tick;
+  int j = static_cast<int>(rel / dt_ticks);
+  double s = static_cast<double>(rel - static_cast<std::int64_t>(j) * dt_ticks) / dt_ticks;
+  if (j >= n - 1) {  // the last point: the end of the last piece
+    j = n - 2;
+    s = 1.0;
+  }
+  // The change of the points' velocities over the piece: robust where the shield moved a
+  // point's position (its velocity then no longer matches the positions' differences, and
+  // the Hermite second derivative would be large and meaningless).
+  (void)s;
+  const double h = dt_s * dt_ticks;
+  qdd_out = (qd[j + 1] - qd[j]) / h;
+  return inside;
+}
+
 bool segmentFromProto(const Command& c, Segment& seg, std::string& error) {
   if (c.n_points() < 1 || c.n_points() > static_cast<unsigned>(kMaxPoints)) {
     error = "n_points = " + std::to_string(c.n_points()) + ": expected 1..8";
@@ -185,6 +209,60 @@ bool SafetyShield::clampPosition(Vector7d& q, std::uint32_t& flags, std::string*
   return true;
 }
 
+bool SafetyShield::clampState(Vector7d& q, Vector7d& qd, std::uint32_t& flags,
+                              std::string* reason) const {
+  const Vector7d before = q;
+  if (!clampPosition(q, flags, reason)) return false;
+  for (int i = 0; i < kDof; ++i) {
+    if (q[i] != before[i]) qd[i] = 0.0;  // held at the edge: not moving
+  }
+  return true;
+}
+
+Vector7d SafetyShield::intoWindow(const Vector7d& q) const {
+  Vector7d out = q;
+  for (int i = 0; i < kDof; ++i) out[i] = std::clamp(q[i], lo(i), hi(i));
+  return out;
+}
+
+bool SafetyShield::brakeBeforeEdges(const Vector7d& q_prev, Vector7d& q, Vector7d& qd,
+                                    Vector7d& qdd, std::uint32_t& flags) const {
+  bool acted = false;
+  for (int i = 0; i < kDof; ++i) {
+    const double a = limits_.qdd_max_radps2[i];
+    if (!std::isfinite(a)) continue;  // no acceleration bound: the plain window only
+    const double up = std::sqrt(2 * a * std::max(0.0, hi(i) - q_prev[i]));
+    const double down = std::sqrt(2 * a * std::max(0.0, q_prev[i] - lo(i)));
+    const double q_up = std::min(hi(i), q_prev[i] + up * config_.dt_s);
+    const double q_down = std::max(lo(i), q_prev[i] - down * config_.dt_s);
+    if (q[i] > q_up && q[i] > q_prev[i]) {
+      q[i] = q_up;
+      qd[i] = std::min(qd[i], up);
+      qdd[i] = std::min(qdd[i], 0.0);
+      acted = true;
+    } else if (q[i] < q_down && q[i] < q_prev[i]) {
+      q[i] = q_down;
+      qd[i] = std::max(qd[i], -down);
+      qdd[i] = std::max(qdd[i], 0.0);
+      acted = true;
+    }
+  }
+  for (int i = 0; i < kDof; ++i) {
+    // The velocity handed to the servo obeys the same envelope at the new position.
+    const double a = limits_.qdd_max_radps2[i];
+    if (!std::isfinite(a)) continue;
+    const double up = std::sqrt(2 * a * std::max(0.0, hi(i) - q[i]));
+    const double down = std::sqrt(2 * a * std::max(0.0, q[i] - lo(i)));
+    if (qd[i] > up || qd[i] < -down) {
+      qd[i] = std::clamp(qd[i], -down, up);
+      qdd[i] = 0.0;
+      acted = true;
+    }
+  }
+  if (acted) flags |= CLAMP_POSITION;
+  return acted;
+}
+
 bool SafetyShield::stepOk(const Vector7d& prev, const Vector7d& next, std::int64_t ticks,
                           std::string* reason) const {
   const double n = static_cast<double>(std::max<std::int64_t>(ticks, 1));
@@ -215,7 +293,7 @@ ShieldResult SafetyShield::checkSegment(Segment& seg) const {
   }
   if (!seg.torque_mode) {
     for (int j = 0; j < seg.n; ++j) {
-      if (!clampPosition(seg.q[j], r.clamp_flags, &r.reason)) {
+      if (!clampState(seg.q[j], seg.qd[j], r.clamp_flags, &r.reason)) {
         r.ok = false;
         r.reason = "point " + std::to_string(j) + ": " + r.reason;
         return r;

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "arm.pb.h"
@@ -29,6 +30,8 @@ inline constexpr double kDegree = 0.017453292519943295;
 
 struct JointLimits {
   Vector7d q_min_rad, q_max_rad, qd_max_radps, tau_max_nm;
+  /// Bound on the acceleration feed-forward the agent hands its plant (not on the wire).
+  Vector7d qdd_max_radps2 = Vector7d::Constant(std::numeric_limits<double>::infinity());
   /// The joint limits of validated arm parameters.
   static JointLimits fromParams(const proto::ArmParams& params);
   Limits toProto() const;
@@ -53,6 +56,10 @@ struct Segment {
   /// Desired state at `tick` (clamped to the first point before t0); false past the end
   /// (then q, qd are the last point's).
   bool evaluate(std::int64_t tick, double dt_s, Vector7d& q_out, Vector7d& qd_out) const;
+  /// As above, with an acceleration: the change of the point velocities over the piece
+  /// (zero for a setpoint, before t0 and past the end).
+  bool evaluate(std::int64_t tick, double dt_s, Vector7d& q_out, Vector7d& qd_out,
+                Vector7d& qdd_out) const;
 };
 
 /// Decode a CMD body into a segment. false with `error` if sizes or counts are wrong.
@@ -86,6 +93,19 @@ class SafetyShield {
   ShieldResult checkSegment(Segment& seg) const;
   /// Clamp one desired position into the window (check 3); false if too far out.
   bool clampPosition(Vector7d& q, std::uint32_t& flags, std::string* reason) const;
+  /// As above for a desired state: a joint clamped to the window's edge keeps no velocity
+  /// (a setpoint on the edge moving outward would carry the arm across).
+  bool clampState(Vector7d& q, Vector7d& qd, std::uint32_t& flags, std::string* reason) const;
+  /// `q` moved into the window (a posture to hold: the measured one may be past it).
+  Vector7d intoWindow(const Vector7d& q) const;
+  /// The braking envelope: the next desired state, reached from the previous one (q_prev),
+  /// moves toward a window edge no faster than the arm can still stop before it at
+  /// qdd_max: per tick at most sqrt(2·qdd_max·d)·dt, d the distance from q_prev to the edge.
+  /// A joint held back keeps that velocity and no acceleration outward. Clamping a moving
+  /// reference to the edge instead would ask the servo for an instant stop, which it
+  /// overshoots. True (and CLAMP_POSITION in `flags`) if any joint was held back.
+  bool brakeBeforeEdges(const Vector7d& q_prev, Vector7d& q, Vector7d& qd, Vector7d& qdd,
+                        std::uint32_t& flags) const;
   /// Check 4: the step from `prev` to `next` over `ticks` ticks.
   bool stepOk(const Vector7d& prev, const Vector7d& next, std::int64_t ticks,
               std::string* reason) const;

@@ -16,3 +16,9 @@ target_include_directories(hw_bridge_protocol_test PRIVATE ${PROJECT_SOURCE_DIR}
 add_test(NAME hw_bridge_cli_session
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil_session_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(hw_bridge_cli_session PROPERTIES TIMEOUT 120 LABELS realtime)
+# The 60 s session's full world (player, EKF, cameras) over an in-process Simbody agent on
+# manual time: deterministic, so the live session's limit excursions are reproduced offline.
+ttsim_test(hw_bridge_world_test SOURCES world_session_test.cc
+           LIBS ttsim_hw_emulator ttsim_world ttsim_plugins_builtin)
+target_include_directories(hw_bridge_world_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(hw_bridge_world_test PRIVATE TTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

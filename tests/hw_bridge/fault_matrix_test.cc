@@ -273,6 +273,89 @@ TEST(FaultMatrix, SmallLimitExcursionIsClampedAndFlaggedLargeOneRejectedAndHolds
   EXPECT_EQ(rig.checking().beyond_limits, 0);
 }
 
+// A HOLD of a moving arm is a controlled stop: the desired velocity ramps down at qdd_max
+// (an instant stop at the measured posture is what the servo overshoots), the arm holds
+// where the ramp lands, and that posture is inside the window.
+TEST(FaultMatrix, HoldWhileMovingBrakesAtTheAccelerationLimitAndHoldsWhereItStops) {
+  Rig rig;
+  rig.activate();
+  const JointLimits lim = JointLimits::fromParams(arm::wam7wParams());
+  const double v = 5.0, a = lim.qdd_max_radps2[0], dt = 0.002;
+  Vector7d q = restQ();
+  RobotSample s;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_EQ(rig.host->waitState(rig.host->last().tick + 1, s), WaitResult::kSample);
+    Segment seg = Rig::holdAt(q, s.tick + 1);
+    seg.qd[0][0] = v;
+    rig.host->sendCommand(seg, AGENT_ACTIVE);
+    q[0] += v * dt;
+  }
+  rig.silent(kTick);
+  ASSERT_EQ(rig.agent.mode(), AGENT_ACTIVE);
+  ASSERT_DOUBLE_EQ(rig.agent.desiredQd()[0], v);
+  const double q_from = rig.agent.desiredQ()[0];
+  rig.host->hold();
+  double prev = rig.agent.desiredQd()[0];
+  int ticks = 0;
+  for (; ticks < 100 && rig.agent.desiredQd()[0] != 0.0; ++ticks) {
+    rig.silent(kTick);
+    EXPECT_EQ(rig.agent.mode(), AGENT_HOLD);
+    EXPECT_LE(prev - rig.agent.desiredQd()[0], a * dt * (1 + 1e-12));
+    prev = rig.agent.desiredQd()[0];
+  }
+  // The HOLD's reply tick took the first step: v / (a·dt) steps in all, rounded up.
+  EXPECT_EQ(ticks + 1, static_cast<int>(std::ceil(v / (a * dt))));
+  // It lands v²/(2a) on (to within the last, partial step), where it holds; the hold is
+  // not where the arm was when asked.
+  EXPECT_NEAR(rig.agent.heldQ()[0], q_from + v * v / (2 * a), a * dt * dt);
+  rig.silent(5 * kTick);
+  EXPECT_EQ(rig.agent.desiredQ()[0], rig.agent.heldQ()[0]);
+  EXPECT_EQ(rig.checking().outside_window, 0);
+}
+
+// The braking envelope: a reference running into the window's edge at speed (the shield
+// would otherwise clamp it there, an instant stop) is slowed so that it stops at the edge
+// at qdd_max, and never crosses it.
+TEST(Shield, AReferenceRunningIntoAnEdgeIsBrakedBeforeIt) {
+  const JointLimits lim = JointLimits::fromParams(arm::wam7wParams());
+  SafetyShield shield(lim, ShieldConfig{});
+  const double dt = 0.002, v = 8.0, a = lim.qdd_max_radps2[3];
+  Vector7d q_prev = restQ(), qd = Vector7d::Zero();
+  q_prev[3] = shield.hi(3) - 0.3;
+  double ref = q_prev[3];
+  bool braked = false;
+  for (int k = 0; k < 200; ++k) {
+    ref += v * dt;  // the planner's reference: straight through the edge
+    Vector7d q = q_prev, qdd = Vector7d::Zero();
+    q[3] = ref;
+    qd.setZero();
+    qd[3] = v;
+    std::uint32_t flags = 0;
+    const bool acted = shield.brakeBeforeEdges(q_prev, q, qd, qdd, flags);
+    braked = braked || acted;
+    const double d = shield.hi(3) - q_prev[3];
+    EXPECT_LE(q[3], shield.hi(3));
+    EXPECT_LE((q[3] - q_prev[3]) / dt, std::sqrt(2 * a * d) + 1e-9);
+    EXPECT_LE(qd[3], std::sqrt(2 * a * (shield.hi(3) - q[3])) + 1e-9);
+    if (acted) {
+      EXPECT_TRUE(flags & CLAMP_POSITION);
+    }
+    q_prev = q;
+  }
+  EXPECT_TRUE(braked);
+  EXPECT_NEAR(q_prev[3], shield.hi(3), 1e-12);  // it arrived, at rest
+  EXPECT_EQ(qd[3], 0.0);
+  // Far from the edges, nothing changes.
+  Vector7d q = restQ(), qd2 = Vector7d::Constant(1.0), qdd = Vector7d::Zero();
+  std::uint32_t flags = 0;
+  const Vector7d q0 = q;
+  q += qd2 * dt;
+  const Vector7d expect = q;
+  EXPECT_FALSE(shield.brakeBeforeEdges(q0, q, qd2, qdd, flags));
+  EXPECT_EQ(q, expect);
+  EXPECT_EQ(flags, 0u);
+}
+
 TEST(FaultMatrix, HostStoppedFor200msHoldsNotIdleAndResumesNearTheHeldPosture) {
   Rig rig;
   rig.activate();

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "engine/rng.h"
@@ -24,8 +26,9 @@ inline Vector7d restQ() {
   return q;
 }
 
-/// A plant wrapper that checks what reaches it: every desired value finite and inside the
-/// joint limits (the shield's job), whatever the network did.
+/// A plant wrapper that checks what reaches it: every desired value finite, inside the joint
+/// limits and inside the shield's window (limit − stopping margin), at most qd_max fast (the
+/// shield's job), whatever the network did.
 class CheckingPlant final : public AgentPlant {
  public:
   explicit CheckingPlant(std::unique_ptr<AgentPlant> inner)
@@ -34,10 +37,15 @@ class CheckingPlant final : public AgentPlant {
   Vector7d q() const override { return inner_->q(); }
   Vector7d qd() const override { return inner_->qd(); }
   Vector7d torque() const override { return inner_->torque(); }
-  void track(const Vector7d& q, const Vector7d& qd, const Vector7d& tau) override {
+  void track(const Vector7d& q, const Vector7d& qd, const Vector7d& qdd,
+             const Vector7d& tau) override {
     check(q);
     if (!qd.allFinite() || !tau.allFinite()) ++nonfinite;
-    inner_->track(q, qd, tau);
+    for (int i = 0; i < kDof; ++i) {
+      if (std::abs(qd[i]) > limits_.qd_max_radps[i]) ++too_fast;
+    }
+    if (!qdd.allFinite()) ++nonfinite;
+    inner_->track(q, qd, qdd, tau);
   }
   void hold(const Vector7d& q) override {
     check(q);
@@ -50,12 +58,17 @@ class CheckingPlant final : public AgentPlant {
   void step() override { inner_->step(); }
   int nonfinite = 0;
   int beyond_limits = 0;
+  int outside_window = 0;  ///< desired positions past limit − max(1°, qd_max·dt)
+  int too_fast = 0;        ///< desired velocities above qd_max
 
  private:
   void check(const Vector7d& q) {
     if (!q.allFinite()) ++nonfinite;
     for (int i = 0; i < kDof; ++i) {
       if (q[i] < limits_.q_min_rad[i] || q[i] > limits_.q_max_rad[i]) ++beyond_limits;
+      const double m = std::max(ShieldConfig{}.margin_min_rad,
+                                limits_.qd_max_radps[i] * ShieldConfig{}.dt_s);
+      if (q[i] < limits_.q_min_rad[i] + m || q[i] > limits_.q_max_rad[i] - m) ++outside_window;
     }
   }
   std::unique_ptr<AgentPlant> inner_;
