@@ -1,6 +1,7 @@
 #include "apps/builder.h"
 
 #include "engine/files.h"
+#include "hw_bridge/bridge_arm.h"
 #include "hw_bridge/scenario_bridge.h"
 #include "models/arm/arm_params.h"
 #include "models/world/world.h"
@@ -30,6 +31,17 @@ SimulationBuilder simulationBuilder(std::shared_ptr<hwb::HilSessionStats> hil) {
           }
           arm.arm = bridge.get();
           arm.model = std::move(bridge);
+          if (hil) {
+            // The session's cycle budget: wall time of every handler, per component (out of
+            // every digest; reported in hil_stats.json).
+            const auto period = static_cast<TimeNs>(static_cast<double>(kNsPerSecond) /
+                                                    arm::wam7wParams().control_rate_hz());
+            sim.setHandlerTimer([hil, period, &sim](std::uint32_t c, std::string_view what,
+                                                    std::int64_t ns) {
+              const std::string who = c == 0 ? std::string("engine") : sim.components()[c - 1]->name();
+              hil->addHandler(who + " " + std::string(what), ns, period);
+            });
+          }
           break;
         }
         default:

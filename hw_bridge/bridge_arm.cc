@@ -106,6 +106,13 @@ class ReplayLink final : public RobotLink {
 }  // namespace
 
 // ---------------------------------------------------------------- stats
+void HilSessionStats::addHandler(const std::string& key, TimeNs wall_ns, TimeNs period_ns) {
+  auto it = handlers.find(key);
+  if (it == handlers.end()) it = handlers.emplace(key, DurationStats()).first;
+  it->second.add(wall_ns);
+  if (wall_ns > period_ns) ++handlers_over_period[key];
+}
+
 std::string HilSessionStats::str() const {
   std::ostringstream os;
   os.setf(std::ios::fixed);
@@ -118,11 +125,20 @@ std::string HilSessionStats::str() const {
      << us(response.quantile(0.99)) << " us  max " << us(response.max()) << " us\n"
      << "  round trip            p50 " << us(rtt.quantile(0.5)) << " us  p99 "
      << us(rtt.quantile(0.99)) << " us  max " << us(rtt.max()) << " us\n"
-     << "  missed deadlines " << missed_deadlines << ", skipped robot ticks " << skipped_ticks
+     << "  host cycles over one period " << missed_deadlines << " (robot side: extrapolated ticks "
+     << robot_extrapolated_ticks << ", command timeouts " << robot_cmd_timeouts
+     << ", longest ride on one command " << max_cmd_age_ticks << " ticks)\n"
+     << "  skipped robot ticks " << skipped_ticks
      << ", episode stops " << episode_stops << ", link faults " << link_faults << "\n"
      << "  agent cmd success rate (min over samples) " << min_cmd_success_rate << "\n"
      << "  host drops: stale " << host.drops.stale() << ", corrupt " << host.drops.corrupt()
      << ", bad session " << host.drops.bad_session() << ", degraded " << host.degraded << "\n";
+  for (const auto& [name, d] : handlers) {
+    const auto over = handlers_over_period.find(name);
+    os << "  handler " << name << ": n " << d.count() << "  p50 " << us(d.quantile(0.5))
+       << " us  p99 " << us(d.quantile(0.99)) << " us  max " << us(d.max()) << " us  over 2 ms "
+       << (over == handlers_over_period.end() ? 0 : over->second) << "\n";
+  }
   for (const auto& t : stop_texts) os << "  stop: " << t << "\n";
   return os.str();
 }
@@ -151,7 +167,30 @@ std::string HilSessionStats::json() const {
       static_cast<unsigned long long>(host.drops.corrupt()),
       static_cast<unsigned long long>(host.drops.bad_session()),
       static_cast<unsigned long long>(host.degraded));
-  return buf;
+  std::string out(buf);
+  // The robot side and the handlers, appended before the closing brace.
+  out.erase(out.rfind('}'));
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  std::snprintf(buf, sizeof buf,
+                ",\n  \"robot_extrapolated_ticks\": %llu,\n  \"robot_cmd_timeouts\": %llu,\n"
+                "  \"max_cmd_age_ticks\": %u,\n  \"handlers_us\": {",
+                static_cast<unsigned long long>(robot_extrapolated_ticks),
+                static_cast<unsigned long long>(robot_cmd_timeouts), max_cmd_age_ticks);
+  out += buf;
+  bool first = true;
+  for (const auto& [name, d] : handlers) {
+    const auto over = handlers_over_period.find(name);
+    std::snprintf(buf, sizeof buf,
+                  "%s\n    \"%s\": {\"n\": %llu, \"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f, "
+                  "\"over_period\": %llu}",
+                  first ? "" : ",", name.c_str(), static_cast<unsigned long long>(d.count()),
+                  us(d.quantile(0.5)), us(d.quantile(0.99)), us(d.max()),
+                  static_cast<unsigned long long>(over == handlers_over_period.end() ? 0 : over->second));
+    out += buf;
+    first = false;
+  }
+  out += "\n  }\n}\n";
+  return out;
 }
 
 // ---------------------------------------------------------------- live link
@@ -210,11 +249,17 @@ WaitResult LiveLink::next(std::int64_t min_tick, RobotSample& out) {
     if (out.rtt_ns >= 0) stats_->rtt.add(out.rtt_ns);
     if (out.mode == AGENT_ACTIVE) {
       stats_->min_cmd_success_rate = std::min(stats_->min_cmd_success_rate, out.cmd_success_rate);
+      stats_->max_cmd_age_ticks = std::max(stats_->max_cmd_age_ticks, out.cmd_age_ticks);
+    }
+    if (out.clamp_flags & CLAMP_EXTRAPOLATED) ++stats_->robot_extrapolated_ticks;
+    if (out.mode == AGENT_HOLD && out.fault == FAULT_CMD_TIMEOUT && last_mode_ != AGENT_HOLD) {
+      ++stats_->robot_cmd_timeouts;
     }
     stats_->host = session_->counters();
   }
   last_recv_ns_ = out.recv_ns;
   last_tick_ = out.tick;
+  last_mode_ = out.mode;
   return r;
 }
 

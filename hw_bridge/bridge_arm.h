@@ -22,6 +22,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <limits>
 #include <memory>
 #include <string>
@@ -42,7 +43,19 @@ struct HilSessionStats {
   DurationStats response;         ///< STATE received → its CMD sent
   DurationStats rtt;              ///< from the echoed send time
   std::uint64_t samples = 0;
-  std::uint64_t missed_deadlines = 0;  ///< CMD sent later than one period after its STATE
+  /// Host cycles: a CMD sent later than one period after its STATE. The robot rides these
+  /// out on the previous segment (8 ticks); it sees a deadline only when the segment runs
+  /// out (robot_extrapolated_ticks) or the ladder holds (robot_cmd_timeouts).
+  std::uint64_t missed_deadlines = 0;
+  std::uint64_t robot_extrapolated_ticks = 0;  ///< STATEs the agent extrapolated past a segment
+  std::uint64_t robot_cmd_timeouts = 0;        ///< HOLDs for FAULT_CMD_TIMEOUT
+  std::uint32_t max_cmd_age_ticks = 0;         ///< longest the agent rode one CMD (ACTIVE)
+  /// Wall time of the engine's handlers per component ("player delivery", ...), from
+  /// Simulation::setHandlerTimer: what runs between a STATE and its CMD.
+  std::map<std::string, DurationStats> handlers;
+  std::map<std::string, std::uint64_t> handlers_over_period;
+  /// Add one handler's wall time (keyed "component kind").
+  void addHandler(const std::string& key, TimeNs wall_ns, TimeNs period_ns);
   std::uint64_t skipped_ticks = 0;     ///< robot ticks with no STATE before the next one
   std::uint64_t episode_stops = 0;
   std::uint64_t link_faults = 0;
@@ -88,6 +101,7 @@ class LiveLink final : public RobotLink {
   HilSessionStats* stats_;
   TimeNs last_recv_ns_ = -1;
   std::int64_t last_tick_ = 0;
+  AgentMode last_mode_ = AGENT_IDLE;
 };
 
 /// Sockets to a wam_emulator (or the WAM's agent) at host:control_port.

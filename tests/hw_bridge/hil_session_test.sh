@@ -11,6 +11,11 @@ TTSIM_BIN="$bin" "$src/scripts/hil_session.sh" "$src/scenarios/hil/emulator_shor
   cat "$tmp/log.txt"; exit 1; }
 grep -q '"samples"' "$tmp/out/hil_stats.json" || { echo "no hil_stats.json"; cat "$tmp/log.txt"; exit 1; }
 grep -q "identical" "$tmp/log.txt" || { echo "replay not identical"; cat "$tmp/log.txt"; exit 1; }
+# The robot side's loop figures and the arm inside its joint limits, in the same file.
+grep -q '"robot_loop": {"cycles": [1-9]' "$tmp/out/hil_stats.json" || {
+  echo "no robot_loop in hil_stats.json"; cat "$tmp/out/hil_stats.json"; exit 1; }
+grep -q '"max_joint_limit_excess_rad": -[0-9]' "$tmp/out/hil_stats.json" || {
+  echo "the arm left its joint limits"; cat "$tmp/out/hil_stats.json"; exit 1; }
 # The replay needs no robot: run it again with the emulator gone.
 "$bin/ttsim" replay "$tmp/out/log.ttlog" >/dev/null
 # Bad input: a port out of range.
