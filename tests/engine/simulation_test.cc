@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "messages.pb.h"
 
@@ -111,6 +112,37 @@ TEST(EventOrder, SixtyAndFiveHundredHzSourcesMeetOnTheSameTick) {
                                                  "control500@100000000"}));
   EXPECT_EQ(cam.count_, 7);   // 0, 16.67, ..., 100 ms
   EXPECT_EQ(ctl.count_, 51);  // 0, 2, ..., 100 ms
+}
+
+// The handler timer (wall time of each handler, for hardware sessions) sees every handled
+// event once, attributed to the component whose code ran, and changes nothing: the digest
+// with it equals the digest without.
+TEST(HandlerTimer, SeesEveryHandlerOfItsComponentAndLeavesTheDigestAlone) {
+  auto run = [](bool timed, std::map<std::uint32_t, int>* calls) {
+    Log log;
+    Simulation sim({});
+    sim.add(std::make_unique<Periodic>("camera60", &log, 60, Phase::kSense));
+    sim.add(std::make_unique<Periodic>("control500", &log, 500, Phase::kActuate));
+    if (timed) {
+      sim.setHandlerTimer([calls](std::uint32_t c, std::string_view what, std::int64_t ns) {
+        EXPECT_EQ(what, "periodic");
+        EXPECT_GE(ns, 0);
+        ++(*calls)[c];
+      });
+    }
+    proto::TrialRecord rec;
+    sim.runTrial(0, rec);
+    return rec.digest();
+  };
+  std::map<std::uint32_t, int> calls;
+  const std::string timed = run(true, &calls);
+  EXPECT_EQ(timed, run(false, nullptr));
+  // Components 1 and 2 (0 is the engine): 7 camera ticks and 51 control ticks counted by the
+  // handlers, plus the tick at which each sees t > 100 ms and ends the trial (the camera's
+  // at 116.7 ms never runs: the trial ended at 102 ms).
+  EXPECT_EQ(calls.size(), 2u);
+  EXPECT_EQ(calls[2], 52);
+  EXPECT_EQ(calls[1], 7);
 }
 
 // A handler that schedules for "now": later phases stay in the microstep, earlier ones go to
