@@ -168,8 +168,10 @@ bool MixedStroke::changeGoal(double t_s, const Goal& goal) {
   // The stage t_s falls in under the goals so far: the preparing stage ends at t_hit − T_hit
   // under the goal in effect (approximately: the roll-out decides; a change that would leave
   // less than a period in its stage is refused).
-  if (prepare_ && t_s < t_hit_old - hit_s_) {
-    if (goal.t_hit_s - hit_s_ < t_s + period_) return false;
+  // A change inside the preparing stage needs a period left in it under both goals: the
+  // primitive running it cannot take a new goal in its last instants (Primitive::changeGoal).
+  if (prepare_ && t_s < t_hit_old - hit_s_ + period_) {
+    if (t_s > t_hit_old - hit_s_ - period_ || goal.t_hit_s - hit_s_ < t_s + period_) return false;
   }
   changes_.push_back({k, goal});
   return true;
@@ -208,7 +210,14 @@ std::shared_ptr<const SampledTrajectory> MixedStroke::rollOut() const {
         now = next_tick;
         while (next_change < changes_.size() && changes_[next_change].tick == tick) {
           g = changes_[next_change++].goal;
-          if (now < end() - 1e-12) apply(p, now - begin);
+          if (now < end() - 1e-12) {
+            try {
+              apply(p, now - begin);
+            } catch (const std::logic_error& e) {  // a change changeGoal() should have refused
+              throw std::runtime_error(std::string("MixedStroke: goal change at t = ") +
+                                       std::to_string(now) + " s: " + e.what());
+            }
+          }
         }
       }
       record(p);

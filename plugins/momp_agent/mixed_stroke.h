@@ -101,7 +101,7 @@ class MixedStroke {
   bool changeGoal(double t_s, const Goal& goal);
 
   /// The roll-out of the stroke with all goal changes, from its start until it is back at rest.
-  /// \throws std::runtime_error if a primitive produces non-finite values.
+  /// \throws std::runtime_error if a primitive produces non-finite values or refuses a change.
   std::shared_ptr<const SampledTrajectory> rollOut() const;
 
   const Eigen::VectorXd& coefficients() const { return c_; }

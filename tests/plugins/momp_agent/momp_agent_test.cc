@@ -221,6 +221,32 @@ TEST(MixedStroke, GoalChangeKeepsThePastAndMeetsTheNewHit) {
   EXPECT_LT((qd - g.qd_hit).cwiseAbs().maxCoeff(), 0.05);
 }
 
+// Changes at every tick around the end of the preparing stage, with the hit moved later: each
+// is either refused or rolled out (a P7 seed once died here: the preparing primitive was asked
+// for a new goal 62 µs before its end).
+TEST(MixedStroke, ChangesNearAStageEndAreRefusedOrApplied) {
+  const ma::StrokeLibrary lib = library();
+  const Policies pol(lib);
+  const Vector7d rest = lib.stage[ma::kReturn][0].goal_position;
+  const Situation s = ownSituation(lib, 0, 0.0);
+  const double hit_s = lib.stage[ma::kHit][0].duration_s;
+  for (double late : {0.000062, 0.001, 0.004}) {
+    ma::Goal g0 = s.goal;
+    g0.t_hit_s = std::floor((s.goal.t_hit_s - hit_s) / 0.002) * 0.002 + late + hit_s;
+    const double prep_end = g0.t_hit_s - hit_s;
+    for (int k = -3; k <= 3; ++k) {
+      ma::MixedStroke stroke(pol.ptr, lib, oneHot(lib.size(), 0), 0.0, s.q0, Vector7d::Zero(),
+                             Vector7d::Zero(), g0, rest, kLo, kHi, 0.002);
+      ma::Goal g = g0;
+      g.t_hit_s += 0.01;
+      const double t = (std::floor(prep_end / 0.002) + k) * 0.002;
+      if (stroke.changeGoal(t, g)) {
+        EXPECT_NO_THROW(stroke.rollOut()) << "late " << late << " k " << k;
+      }
+    }
+  }
+}
+
 // --- The agent on the simulated arm --------------------------------------------------------
 
 std::string agentScenario(int untrained, int train, const std::string& extra = "") {
