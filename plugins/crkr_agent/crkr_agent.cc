@@ -11,41 +11,12 @@
 #include "models/arm/arm_params.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/learning/agent_state.h"
+#include "plugins/player/court.h"
 
 namespace ttsim::crkr_agent {
 namespace {
 
 constexpr int kStateDim = 6, kDeltaDim = 15;
-
-Vector7d restOf(const proto::ArmParams& p) {
-  Vector7d q;
-  for (int i = 0; i < 7; ++i) q[i] = p.rest_q_rad(i);
-  return q;
-}
-
-Vector7d qdMaxOf(const proto::ArmParams& p) {
-  Vector7d q;
-  for (int i = 0; i < 7; ++i) q[i] = p.joint(i).velocity_max_radps();
-  return q;
-}
-
-// The court as the robot knows it (the task's geometry, as the analytic player has it).
-player::CourtModel courtOf(const proto::Scenario& s, const proto::AnalyticPlayerConfig& c) {
-  const auto& t = s.world().table();
-  const double y_near = -t.distance_m(), y_far = y_near - t.length_m();
-  const double z_top = t.height_m() - s.world().base_height_m();
-  player::CourtModel m;
-  m.net_y_m = 0.5 * (y_near + y_far);
-  m.net_top_z_m = z_top + t.net_height_m();
-  const double x = c.has_target_x_m()             ? c.target_x_m()
-                   : s.referee().has_target_x_m() ? s.referee().target_x_m()
-                                                  : 0.0;
-  const double y = c.has_target_y_m()             ? c.target_y_m()
-                   : s.referee().has_target_y_m() ? s.referee().target_y_m()
-                                                  : 0.5 * (m.net_y_m + y_far);
-  m.target_W = {x, y, z_top + c.ball_radius_m()};
-  return m;
-}
 
 [[noreturn]] void bad(const std::string& field, double value, const std::string& expected) {
   std::ostringstream o;
@@ -149,10 +120,10 @@ CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm
       cfg_(validatedConfig(config)),
       arm_(arm),
       planner_(cfg_.stroke(), kinematics::kinematicParamsFromProto(arm::wam7wParams()),
-               courtOf(scenario, cfg_.stroke()), qdMaxOf(arm::wam7wParams()),
-               restOf(arm::wam7wParams())),
-      rest_(restOf(arm::wam7wParams())),
-      qd_max_(qdMaxOf(arm::wam7wParams())),
+               player::courtOf(scenario, cfg_.stroke()), player::qdMaxOf(arm::wam7wParams()),
+               player::restOf(arm::wam7wParams())),
+      rest_(player::restOf(arm::wam7wParams())),
+      qd_max_(player::qdMaxOf(arm::wam7wParams())),
       chain_(arm::wam7wParams()),
       guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
                                                arm::tableBoxFromWorld(scenario.world()))),
