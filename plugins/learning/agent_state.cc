@@ -121,6 +121,7 @@ proto::GatingState toProto(const GatingNetwork& g) {
   cfg->set_prune_decay(c.prune_decay);
   cfg->set_prune_min_observations(c.prune_min_observations);
   cfg->set_bias_feature(c.bias_feature);
+  cfg->set_fixed_locality(c.fixed_locality);
   out.set_dim(static_cast<unsigned>(g.dim()));
   for (int i = 0; i < g.size(); ++i) {
     for (int m = 0; m < g.dim(); ++m) out.add_centre(g.centres()(i, m));
@@ -145,6 +146,7 @@ GatingConfig gatingConfigFromProto(const proto::GatingConfigProto& cfg) {
   c.prune_decay = cfg.prune_decay();
   c.prune_min_observations = cfg.prune_min_observations();
   c.bias_feature = cfg.bias_feature();
+  c.fixed_locality = cfg.fixed_locality();
   return c;
 }
 

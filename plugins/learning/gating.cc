@@ -47,10 +47,11 @@ GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres)
   config_.validate(dim());
   inv_length2_ = config_.length_scale.array().square().inverse();
   Eigen::VectorXd prior(featureCount());
+  const double gain = config_.fixed_locality ? 0.0 : config_.locality_gain;
   if (config_.bias_feature) {
-    prior << 0.0, config_.locality_gain;
+    prior << 0.0, gain;
   } else {
-    prior << config_.locality_gain;
+    prior << gain;
   }
   theta_.assign(static_cast<std::size_t>(size()),
                 BayesianRegression(prior, config_.prior_precision, config_.noise_precision));
@@ -105,7 +106,9 @@ void GatingNetwork::features(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
 double GatingNetwork::score(int i, const Eigen::Ref<const Eigen::VectorXd>& x) const {
   Features phi(featureCount());
   features(i, x, phi);
-  return theta_[static_cast<std::size_t>(i)].predict(phi);
+  const double learned = theta_[static_cast<std::size_t>(i)].predict(phi);
+  if (!config_.fixed_locality) return learned;
+  return config_.locality_gain * phi(featureCount() - 1) + learned;
 }
 
 void GatingNetwork::weights(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -44,6 +44,13 @@ struct GatingConfig {
   // did well in its own region cannot come to dominate everywhere through its bias (large
   // libraries with local gating, plugins/momp_agent).
   bool bias_feature = true;
+  // Fixed locality: the score is s_i(x) = κ G_i(x) + θ_iᵀφ_i(x) with the prior θ_i ~ N(0, α⁻¹ I);
+  // θ_iᵀφ_i still regresses ρ·r, the fixed term is not learned. Learning then ADDS the
+  // reward-related differences between primitives to the untrained gate: when every primitive
+  // mixed at x earns the same reward, their learned terms grow alike and the prior's locality
+  // ordering survives, whereas with the literal prior θ_i ~ N([0, κ], α⁻¹ I) they all converge to
+  // one score at x and the mixture broadens.
+  bool fixed_locality = false;
 
   // \throws std::invalid_argument naming the field, the value and what was expected.
   void validate(int dim) const;

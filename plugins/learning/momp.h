@@ -125,6 +125,8 @@ class MompPolicy {
   // rule. No-op in untrained mode. Returns the number of primitives pruned now.
   // \throws std::logic_error if no movement was started since the last learn().
   int learn(double reward);
+  // Whether a movement was selected since the last learn().
+  bool pending() const { return pending_; }
 
   std::uint64_t movements() const { return movements_; }
   std::uint64_t updates() const { return updates_; }

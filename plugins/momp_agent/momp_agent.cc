@@ -56,6 +56,7 @@ tl::MompConfig mompConfig(const proto::MompAgentConfig& c, tl::MompMode mode) {
   m.gating.prune_decay = c.prune_decay();
   m.gating.prune_min_observations = c.prune_min_observations();
   m.gating.bias_feature = c.bias_feature();
+  m.gating.fixed_locality = c.fixed_locality();
   return m;
 }
 
@@ -117,6 +118,10 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
   const std::string who = "plugin " + this->name() + ": config: ";
   const tl::MompMode mode = parseMode(who + "mode", cfg_.mode());
   for (const auto& pm : cfg_.phase_mode()) parseMode(who + "phase_mode[" + pm.phase() + "]", pm.mode());
+  if (!std::isfinite(cfg_.refusal_reward())) {
+    throw std::invalid_argument(who + "refusal_reward = " + std::to_string(cfg_.refusal_reward()) +
+                                ": expected a finite reward");
+  }
   for (int i = 0; i < library_.size(); ++i) {
     const std::string& src = library_.source[static_cast<std::size_t>(i)];
     const auto at = src.rfind(" trial=");
@@ -250,6 +255,8 @@ void MompAgent::onTrialStart(EngineContext& ctx) {
   plan_ = player::HitPlan{};
   executed_ = selected_ = false;
   refused_.clear();
+  last_refusal_.clear();
+  attempts_ = refusal_updates_ = 0;
   replans_ = 0;
   last_replan_s_ = 0.0;
   await_timer_ = 0;
@@ -304,23 +311,53 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       t_hit, p, v, rest_, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
       clearance_m_ + 0.03);
   if (!h.ok) {
-    if (!selected_) refused_ = h.reason;
+    if (!selected_) refuse(h.reason);
     return;
   }
   const Eigen::VectorXd x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
-  Eigen::VectorXd c;
   if (single_ && single_index_ < 0) {
-    refused_ = "no stroke was demonstrated on this ball (single.replay_own)";
+    refuse("no stroke was demonstrated on this ball (single.replay_own)");
     return;
   }
-  if (single_) {
-    c = Eigen::VectorXd::Zero(library_.size());
-    c(single_index_) = 1.0;
-  } else {
-    c = stage_[kHit]->select(x);
+  tl::MompPolicy& gate = *stage_[kHit];
+  const bool learn_refusals =
+      !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained;
+  for (;;) {
+    Eigen::VectorXd c;
+    if (single_) {
+      c = Eigen::VectorXd::Zero(library_.size());
+      c(single_index_) = 1.0;
+    } else {
+      c = gate.select(x);
+    }
+    selected_ = true;
+    // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture Σ c_i h_i
+    // (ik_seed MIXTURE), so that the stroke stays near the convex combination of its
+    // demonstrations; the supervisory level's own solution if that one does not converge.
+    player::HitPlan hm = h;
+    if (cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
+      Vector7d seed = Vector7d::Zero();
+      for (int i = 0; i < library_.size(); ++i) {
+        if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
+      }
+      const player::HitPlan hs = planner_.plan(
+          t_hit, p, v, seed, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
+          clearance_m_ + 0.03);
+      if (hs.ok) hm = hs;
+    }
+    plan_ = hm;
+    if (tryStroke(hm, c, t0)) break;
+    // Refused: learn it now as the miss it would be and choose again (refusal_updates).
+    if (!learn_refusals || refusal_updates_ >= static_cast<int>(cfg_.refusal_updates())) return;
+    learnNow(cfg_.refusal_reward());
+    ++refusal_updates_;
   }
-  selected_ = true;
-  plan_ = h;
+  executed_ = true;
+  last_replan_s_ = now;
+  refused_.clear();
+}
+
+bool MompAgent::tryStroke(const player::HitPlan& h, const Eigen::VectorXd& c, double t0) {
   const arm::ArmState s = arm_.state();
   std::array<const tl::MompPolicy*, kStages> policies{};
   for (int k = 0; k < kStages; ++k) policies[static_cast<std::size_t>(k)] = stage_[static_cast<std::size_t>(k)].get();
@@ -333,22 +370,32 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
                        period_s_);
     auto traj = stroke.rollOut();
     if (!check(*traj, h.t_hit_s, t0, &why)) {
-      refused_ = why;
-      return;
+      refuse(why);
+      return false;
     }
     if (!arm_.commandTrajectory(traj, h.t_hit_s)) {
-      refused_ = "the arm rejected the hitting configuration";
-      return;
+      refuse("the arm rejected the hitting configuration");
+      return false;
     }
     stroke_.emplace(std::move(stroke));
     trajectory_ = std::move(traj);
   } catch (const std::exception& e) {
-    refused_ = e.what();
-    return;
+    refuse(e.what());
+    return false;
   }
-  executed_ = true;
-  last_replan_s_ = now;
-  refused_.clear();
+  return true;
+}
+
+void MompAgent::learnNow(double reward) {
+  tl::MompPolicy& gate = *stage_[kHit];
+  const std::vector<bool> before = gate.gating().prunedFlags();
+  gate.learn(reward);
+  const std::vector<bool>& after = gate.gating().prunedFlags();
+  for (int i = 0; i < gate.size(); ++i) {
+    if (after[static_cast<std::size_t>(i)] && !before[static_cast<std::size_t>(i)]) {
+      rec_.add_pruned_now(static_cast<unsigned>(i));
+    }
+  }
 }
 
 void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
@@ -357,7 +404,11 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   rec_.set_mode(single_ ? "single" : tl::mompModeName(gate.mode()));
   rec_.set_library_size(static_cast<unsigned>(L));
   rec_.set_executed(executed_);
-  if (!executed_ && !refused_.empty()) rec_.set_refused(refused_);
+  if (!executed_ && !refused_.empty()) {
+    rec_.set_refused(attempts_ > 1 ? refused_ + " (first of " + std::to_string(attempts_) +
+                                         " attempts; the last: " + last_refusal_ + ")"
+                                   : refused_);
+  }
   double pruned_total = 0.0;
   if (selected_) {
     for (int k = 0; k < 3; ++k) rec_.add_hit_position_m(plan_.p_ball_W[k]);
@@ -382,19 +433,15 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
     rec_.set_mixed(static_cast<unsigned>(mixed));
     rec_.set_effective_mixed(1.0 / c.squaredNorm());
     rec_.set_dominant(static_cast<unsigned>(order.front()));
-    const bool learn = !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained;
+    // The last selection, unless it was a refusal the gate has already learned from.
+    const bool learn = !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained &&
+                       gate.pending();
     if (learn) {
-      const std::vector<bool> before = gate.gating().prunedFlags();
-      gate.learn(record.reward());
-      const std::vector<bool>& after = gate.gating().prunedFlags();
-      for (int i = 0; i < L; ++i) {
-        if (after[static_cast<std::size_t>(i)] && !before[static_cast<std::size_t>(i)]) {
-          rec_.add_pruned_now(static_cast<unsigned>(i));
-        }
-      }
+      learnNow(record.reward());
       rec_.set_reward(record.reward());
     }
-    rec_.set_learned(learn);
+    rec_.set_learned(learn || refusal_updates_ > 0);
+    if (refusal_updates_ > 0) rec_.set_refusal_updates(static_cast<unsigned>(refusal_updates_));
     ctx.reportMetric("primitive", static_cast<double>(order.front()));
     ctx.reportMetric("mixed", static_cast<double>(mixed));
     ctx.reportMetric("effective_mixed", 1.0 / c.squaredNorm());
@@ -431,6 +478,7 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   ctx.reportMetric("executed", executed_ ? 1.0 : 0.0);
   ctx.reportMetric("refused", !executed_ && selected_ ? 1.0 : 0.0);
   ctx.reportMetric("replans", replans_);
+  ctx.reportMetric("refusal_updates", refusal_updates_);
   ctx.reportMetric("active", active);
   ctx.reportMetric("pruned", pruned_total);
   *record.mutable_agent() = rec_;

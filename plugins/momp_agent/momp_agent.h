@@ -35,6 +35,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "engine/plugin_registry.h"
 #include "estimation.pb.h"
@@ -73,6 +74,11 @@ class MompAgent final : public Component {
   // Checks the samples at or after `from_s` (a re-plan leaves the part before it unchanged).
   bool check(const SampledTrajectory& s, double t_hit_s, double from_s, std::string* why) const;
   double tableDistance(const Vector7d& q) const;
+  // Builds, rolls out and checks the stroke mixed with c for plan h from tick t0 and commands it
+  // to the arm; false (and the reason refused) if the checks or the arm refuse it.
+  bool tryStroke(const player::HitPlan& h, const Eigen::VectorXd& c, double t0);
+  // The gate's update for its last selection with reward r, recording what it pruned.
+  void learnNow(double reward);
   double nextTick_s(double t_s) const;
 
   proto::MompAgentConfig cfg_;
@@ -102,7 +108,16 @@ class MompAgent final : public Component {
   std::shared_ptr<const SampledTrajectory> trajectory_;
   player::HitPlan plan_;
   bool executed_ = false, selected_ = false;
-  std::string refused_;
+  // Why the stroke of this trial was refused: the first attempt's reason (the later attempts of
+  // a refused ball are retries on the next estimates), the last one's and how many there were.
+  std::string refused_, last_refusal_;
+  int attempts_ = 0;
+  int refusal_updates_ = 0;  // refusals learned at once in this trial
+  void refuse(std::string why) {
+    if (refused_.empty()) refused_ = why;
+    last_refusal_ = std::move(why);
+    ++attempts_;
+  }
   int replans_ = 0;
   double last_replan_s_ = 0.0;
   TimerId await_timer_ = 0;

@@ -111,6 +111,44 @@ TEST(Gating, RewardedPrimitiveGainsWeight) {
   EXPECT_GT(gamma(0), 0.99);
 }
 
+// Two primitives mixed at the same state x, near the first, always earning the same reward:
+// the literal prior (θ ~ N([0, κ])) lets both scores converge to the one target ρ·r, so the
+// untrained gate's preference for the nearer one vanishes; with fixed_locality the learned
+// terms grow alike and the score gap stays κ (G_1(x) − G_2(x)).
+TEST(Gating, FixedLocalityKeepsTheUntrainedOrderingUnderEqualRewards) {
+  Eigen::MatrixXd c(2, 1);
+  c << 0.0, 0.5;
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(1, 0.1);
+  for (const bool fixed : {false, true}) {
+    GatingConfig cfg = config(1);
+    cfg.bias_feature = false;
+    cfg.locality_gain = 6.0;
+    cfg.fixed_locality = fixed;
+    GatingNetwork g(cfg, c);
+    const double g1 = std::exp(-0.5 * std::pow(0.1 / 0.3, 2));
+    const double g2 = std::exp(-0.5 * std::pow(0.4 / 0.3, 2));
+    const double gap0 = g.score(0, x) - g.score(1, x);
+    EXPECT_NEAR(gap0, 6.0 * (g1 - g2), 1e-12);
+    const int n = 400;
+    for (int k = 0; k < n; ++k) g.update(x, Eigen::Vector2d(0.5, 0.5), 0.5);
+    // The posterior mean in closed form (one feature G_i, prior N(m0, 1/α), n observations of
+    // weight c = 0.5 and target ρ·r): θ_i = (α m0 + β n c G_i ρ r) / (α + β n c G_i²).
+    const double a = cfg.prior_precision, b = cfg.noise_precision, t = cfg.reward_scale * 0.5;
+    const double m0 = fixed ? 0.0 : 6.0;
+    const auto learned = [&](double G) { return G * (a * m0 + b * n * 0.5 * G * t) / (a + b * n * 0.5 * G * G); };
+    const double base = fixed ? 6.0 : 0.0;
+    EXPECT_NEAR(g.score(0, x), base * g1 + learned(g1), 1e-9);
+    EXPECT_NEAR(g.score(1, x), base * g2 + learned(g2), 1e-9);
+    const double gap = g.score(0, x) - g.score(1, x);
+    if (fixed) {
+      // The learned terms are both ρ·r up to the prior's shrinkage: the gap keeps the locality.
+      EXPECT_NEAR(gap, gap0, 0.05 * gap0) << "the learned terms grew alike";
+    } else {
+      EXPECT_LT(std::abs(gap), 0.1 * gap0) << "both scores converged to ρ·r";
+    }
+  }
+}
+
 TEST(Gating, PrunesPrimitivesWhoseWeightConvergedToZero) {
   GatingConfig cfg = config(1);
   cfg.prune_min_observations = 20;

@@ -355,6 +355,53 @@ TEST(MompAgent, SameSeedSameDigestAndLearningChangesTheGate) {
   EXPECT_TRUE(differs) << "learning left every later mixture as the untrained gate had it";
 }
 
+// refusal_updates: in a learning phase a refused stroke is learned at once as a miss and the
+// gate chooses again; never more than refusal_updates times a trial, never outside learning.
+TEST(MompAgent, LearnsRefusedStrokesAtOnceOnlyWhileLearning) {
+  const AgentRun a = runAgent(agentScenario(8, 24, " refusal_updates: 3"), 5);
+  int refusal_trials = 0;
+  for (const auto& t : a.records) {
+    const proto::AgentTrialRecord& r = t.agent();
+    const double n = metric(t, "momp.refusal_updates");
+    EXPECT_EQ(n, r.refusal_updates());
+    EXPECT_LE(r.refusal_updates(), 3u);
+    if (t.phase() != "train") {
+      EXPECT_EQ(r.refusal_updates(), 0u) << "trial " << t.index() << " does not learn";
+      continue;
+    }
+    if (r.refusal_updates() == 0) continue;
+    ++refusal_trials;
+    EXPECT_TRUE(r.learned());
+    // Refused strokes were tried before: the record's reason is the first attempt's.
+    if (!r.executed()) {
+      EXPECT_FALSE(r.refused().empty());
+    }
+  }
+  // Measured with this seed: refusals in a few of the 24 learning trials.
+  EXPECT_GE(refusal_trials, 1);
+  const AgentRun off = runAgent(agentScenario(8, 24, " refusal_updates: 0"), 5);
+  for (const auto& t : off.records) EXPECT_EQ(t.agent().refusal_updates(), 0u);
+  // The untrained phase is identical with and without it: nothing learned there.
+  for (std::size_t k = 0; k < 8; ++k) {
+    EXPECT_EQ(a.records[k].digest(), off.records[k].digest()) << "trial " << k;
+  }
+}
+
+// ik_seed: MIXTURE and PLANNER choose among the same hitting postures' IK solutions; both meet
+// the ball (a stroke the checks pass returns it), and they differ in which solution they take.
+TEST(MompAgent, MixtureSeededIkReturnsBallsAsThePlannersDoes) {
+  const AgentRun m = runAgent(agentScenario(16, 0), 3);
+  const AgentRun p = runAgent(agentScenario(16, 0, " ik_seed: PLANNER"), 3);
+  int executed = 0, returned = 0;
+  for (const auto& t : m.records) {
+    executed += t.agent().executed() ? 1 : 0;
+    returned += t.agent().executed() && t.outcome() == proto::RETURNED_ON ? 1 : 0;
+  }
+  EXPECT_GE(executed, 10);
+  EXPECT_GE(returned, executed - 2);
+  EXPECT_NE(m.result.digest_hex, p.result.digest_hex);
+}
+
 TEST(MompAgent, ResumedStudyEndsWithTheSameDigest) {
   const std::string text = agentScenario(3, 9);
   const AgentRun whole = runAgent(text, 4);
