@@ -11,6 +11,7 @@
 #include "engine/sha256.h"
 #include "learning.pb.h"
 #include "models/arm/arm_params.h"
+#include "models/arm/trajectory.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/learning/agent_state.h"
 #include "plugins/player/court.h"
@@ -118,6 +119,15 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
   const std::string who = "plugin " + this->name() + ": config: ";
   const tl::MompMode mode = parseMode(who + "mode", cfg_.mode());
   for (const auto& pm : cfg_.phase_mode()) parseMode(who + "phase_mode[" + pm.phase() + "]", pm.mode());
+  if (!(cfg_.finish_delay_s() >= 0.0 && cfg_.finish_delay_s() < 1.0)) {
+    throw std::invalid_argument(who + "finish_delay_s = " + std::to_string(cfg_.finish_delay_s()) +
+                                ": expected a time in [0, 1) s after the hit");
+  }
+  if (!(cfg_.finish_deceleration() > 0.0 && cfg_.finish_deceleration() <= 1.0)) {
+    throw std::invalid_argument(who + "finish_deceleration = " +
+                                std::to_string(cfg_.finish_deceleration()) +
+                                ": expected a fraction of the acceleration limits in (0, 1]");
+  }
   if (!std::isfinite(cfg_.refusal_reward())) {
     throw std::invalid_argument(who + "refusal_reward = " + std::to_string(cfg_.refusal_reward()) +
                                 ": expected a finite reward");
@@ -193,7 +203,7 @@ learning::MompMode MompAgent::phaseMode(const std::string& phase) const {
 }
 
 bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
-                      std::string* why) const {
+                      std::string* why, double* at_s) const {
   const auto when = [t_hit_s](double t) {
     return " at " + std::to_string(t - t_hit_s) + " s from the hit";
   };
@@ -204,11 +214,13 @@ bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
     if (k.t_s < from_s) continue;
     for (int i = 0; i < 7; ++i) {
       if (k.q[i] < q_min_[i] || k.q[i] > q_max_[i]) {
+        if (at_s != nullptr) *at_s = k.t_s;
         *why = "stroke leaves the limits of joint " + std::to_string(i + 1) + " (" +
                std::to_string(k.q[i]) + " rad)" + when(k.t_s);
         return false;
       }
       if (std::abs(k.qd[i]) > vmax * qd_max_[i]) {
+        if (at_s != nullptr) *at_s = k.t_s;
         *why = "stroke exceeds the velocity limit of joint " + std::to_string(i + 1) + " (" +
                std::to_string(k.qd[i]) + " rad/s)" + when(k.t_s);
         return false;
@@ -218,12 +230,59 @@ bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
       next_table_t = k.t_s + 0.01 - 1e-9;
       const double d = tableDistance(k.q);
       if (d < clearance_m_) {
+        if (at_s != nullptr) *at_s = k.t_s;
         *why = "stroke brings a link within " + std::to_string(d) + " m of the table" + when(k.t_s);
         return false;
       }
     }
   }
   return true;
+}
+
+std::shared_ptr<const SampledTrajectory> MompAgent::checked(
+    std::shared_ptr<const SampledTrajectory> traj, double t_hit_s, double from_s,
+    std::string* why) {
+  double at = 0.0;
+  if (check(*traj, t_hit_s, from_s, why, &at)) return traj;
+  if (!cfg_.finish_at_rest() || at <= t_hit_s) return nullptr;
+  // The paper's robot stops a movement that comes too close to the table (§3.1); after the hit
+  // that costs nothing, so the stroke is not refused for it: it follows its follow-through for
+  // finish_delay_s past the hit (the racket keeps its hitting velocity through the contact),
+  // then brakes to a stop, every joint at a constant deceleration within finish_deceleration of
+  // its limit and all stopping together, and holds there (the trial ends with the ball's flight;
+  // the next stroke starts from wherever the arm is).
+  const double cut_s = t_hit_s + cfg_.finish_delay_s();
+  if (at <= cut_s) return nullptr;
+  const auto& in = traj->samples();
+  std::vector<SampledTrajectory::Sample> out;
+  for (const auto& k : in) {
+    if (k.t_s > cut_s) break;
+    out.push_back(k);
+  }
+  if (out.size() < 2) return nullptr;
+  const SampledTrajectory::Sample from = out.back();
+  double tb = period_s_;
+  for (int i = 0; i < 7; ++i) {
+    const double a = cfg_.finish_deceleration() * arm::wam7wParams().joint(i).acceleration_max_radps2();
+    tb = std::max(tb, std::abs(from.qd[i]) / a);
+  }
+  for (double t = from.t_s + period_s_;; t += period_s_) {
+    const double tau = std::min(t - from.t_s, tb);
+    SampledTrajectory::Sample k{from.t_s + tau, {}, {}, {}};
+    k.q = from.q + from.qd * (tau - tau * tau / (2.0 * tb));
+    k.qd = from.qd * (1.0 - tau / tb);
+    k.qdd = tau < tb ? Vector7d(-from.qd / tb) : Vector7d::Zero();
+    out.push_back(k);
+    if (tau >= tb) break;
+  }
+  auto finished = std::make_shared<const SampledTrajectory>(std::move(out));
+  const std::string first = *why;
+  if (!check(*finished, t_hit_s, from_s, why)) {
+    *why = first + "; braking after the hit instead: " + *why;
+    return nullptr;
+  }
+  ++finishes_;
+  return finished;
 }
 
 void MompAgent::declare(Wiring& wiring) {
@@ -256,7 +315,7 @@ void MompAgent::onTrialStart(EngineContext& ctx) {
   executed_ = selected_ = false;
   refused_.clear();
   last_refusal_.clear();
-  attempts_ = refusal_updates_ = 0;
+  attempts_ = refusal_updates_ = finishes_ = 0;
   replans_ = 0;
   last_replan_s_ = 0.0;
   await_timer_ = 0;
@@ -298,7 +357,8 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       return;
     }
     std::string why;
-    if (!check(*traj, h.t_hit_s, t0, &why) || !arm_.commandTrajectory(traj, h.t_hit_s)) return;
+    traj = checked(std::move(traj), h.t_hit_s, t0, &why);
+    if (!traj || !arm_.commandTrajectory(traj, h.t_hit_s)) return;
     stroke_ = std::move(next);
     trajectory_ = std::move(traj);
     plan_ = h;
@@ -368,8 +428,8 @@ bool MompAgent::tryStroke(const player::HitPlan& h, const Eigen::VectorXd& c, do
                        {h.t_hit_s, h.q_hit, h.qd_hit}, rest_,
                        q_min_ + Vector7d::Constant(margin), q_max_ - Vector7d::Constant(margin),
                        period_s_);
-    auto traj = stroke.rollOut();
-    if (!check(*traj, h.t_hit_s, t0, &why)) {
+    auto traj = checked(stroke.rollOut(), h.t_hit_s, t0, &why);
+    if (!traj) {
       refuse(why);
       return false;
     }
@@ -479,6 +539,7 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   ctx.reportMetric("refused", !executed_ && selected_ ? 1.0 : 0.0);
   ctx.reportMetric("replans", replans_);
   ctx.reportMetric("refusal_updates", refusal_updates_);
+  ctx.reportMetric("finished_at_rest", finishes_ > 0 ? 1.0 : 0.0);
   ctx.reportMetric("active", active);
   ctx.reportMetric("pruned", pruned_total);
   *record.mutable_agent() = rec_;

@@ -72,7 +72,16 @@ class MompAgent final : public Component {
   // Mode of this trial's phase; -1 = the single-primitive evaluation.
   learning::MompMode phaseMode(const std::string& phase) const;
   // Checks the samples at or after `from_s` (a re-plan leaves the part before it unchanged).
-  bool check(const SampledTrajectory& s, double t_hit_s, double from_s, std::string* why) const;
+  // On failure, *why says what and *at_s (if given) the time of the failing sample.
+  bool check(const SampledTrajectory& s, double t_hit_s, double from_s, std::string* why,
+             double* at_s = nullptr) const;
+  // Checks a rolled-out stroke from `from_s` on. If the only problem comes after the hit
+  // (finish_at_rest), the stroke brakes to a stop just after the hit instead, and that is
+  // checked. Returns the trajectory to command,
+  // or null with *why set.
+  std::shared_ptr<const SampledTrajectory> checked(std::shared_ptr<const SampledTrajectory> traj,
+                                                   double t_hit_s, double from_s,
+                                                   std::string* why);
   double tableDistance(const Vector7d& q) const;
   // Builds, rolls out and checks the stroke mixed with c for plan h from tick t0 and commands it
   // to the arm; false (and the reason refused) if the checks or the arm refuse it.
@@ -119,6 +128,7 @@ class MompAgent final : public Component {
     ++attempts_;
   }
   int replans_ = 0;
+  int finishes_ = 0;  // strokes braked after the hit instead (finish_at_rest)
   double last_replan_s_ = 0.0;
   TimerId await_timer_ = 0;
   double racket_distance_m_ = -1.0;

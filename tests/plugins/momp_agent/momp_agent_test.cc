@@ -387,6 +387,27 @@ TEST(MompAgent, LearnsRefusedStrokesAtOnceOnlyWhileLearning) {
   }
 }
 
+// finish_at_rest: a stroke whose only fault is after the hit brakes to a stop instead of being
+// refused. Such strokes still return the ball, and with the option off they are refused.
+TEST(MompAgent, StrokesFaultyOnlyAfterTheHitBrakeInsteadOfBeingRefused) {
+  const AgentRun on = runAgent(agentScenario(40, 0), 11);
+  const AgentRun off = runAgent(agentScenario(40, 0, " finish_at_rest: false"), 11);
+  int braked = 0, braked_returned = 0, executed_on = 0, executed_off = 0;
+  for (std::size_t k = 0; k < on.records.size(); ++k) {
+    const auto& t = on.records[k];
+    executed_on += t.agent().executed() ? 1 : 0;
+    executed_off += off.records[k].agent().executed() ? 1 : 0;
+    if (metric(t, "momp.finished_at_rest") != 1.0) continue;
+    ++braked;
+    braked_returned += t.outcome() == proto::RETURNED_ON ? 1 : 0;
+    EXPECT_EQ(metric(t, "arm.stops"), 0.0) << "trial " << k << ": the arm's own guard stopped it";
+  }
+  // Measured with this seed: some strokes need the brake, and they return their balls.
+  EXPECT_GE(braked, 1);
+  EXPECT_GE(braked_returned, braked - 1);
+  EXPECT_GT(executed_on, executed_off);
+}
+
 // ik_seed: MIXTURE and PLANNER choose among the same hitting postures' IK solutions; both meet
 // the ball (a stroke the checks pass returns it), and they differ in which solution they take.
 TEST(MompAgent, MixtureSeededIkReturnsBallsAsThePlannersDoes) {
@@ -484,6 +505,8 @@ TEST(MompAgent, BadConfigIsNamed) {
   EXPECT_NE(bad(" mode: 'sometimes'").find("mode"), std::string::npos) << bad(" mode: 'sometimes'");
   EXPECT_NE(bad(" single { primitives: 100000 }").find("single.primitives = 100000"),
             std::string::npos);
+  EXPECT_NE(bad(" finish_deceleration: 1.5").find("finish_deceleration = 1.5"), std::string::npos);
+  EXPECT_NE(bad(" finish_delay_s: -1").find("finish_delay_s = -1"), std::string::npos);
   const std::string missing = [] {
     try {
       runAgent(std::string(R"(schema_version: 1
