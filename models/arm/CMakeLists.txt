@@ -14,6 +14,7 @@ add_library(ttsim_arm STATIC
   arm_interface.cc
   trajectory.cc
   wam_plant.cc
+  rigid_body.cc
   controller.cc
   table_guard.cc
   sim_arm.cc)

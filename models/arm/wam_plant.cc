@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "models/arm/arm_params.h"
+#include "models/arm/rigid_body.h"
 #include "models/arm/simbody_include.h"
 #include "models/arm/transmission.h"
 
@@ -30,6 +31,14 @@ const char* integratorName(IntegratorKind kind) {
     case IntegratorKind::kRungeKuttaFeldberg: return "RungeKuttaFeldberg";
     case IntegratorKind::kVerlet: return "Verlet";
     case IntegratorKind::kSemiExplicitEulerDirect: return "SemiExplicitEulerDirect";
+  }
+  return "?";
+}
+
+const char* backendName(DynamicsBackend backend) {
+  switch (backend) {
+    case DynamicsBackend::kSimbody: return "Simbody";
+    case DynamicsBackend::kEigen: return "Eigen";
   }
   return "?";
 }
@@ -74,47 +83,56 @@ class FrictionForce : public SimTK::Force::Custom::Implementation {
   double eps_;
 };
 
-}  // namespace
+// The options' consistency, for both backends.
+void checkOptions(const PlantOptions& o, double period_s) {
+  if (o.backend == DynamicsBackend::kEigen &&
+      o.integrator != IntegratorKind::kSemiExplicitEulerDirect) {
+    throw std::invalid_argument(
+        std::string("WamPlant: the Eigen dynamics backend steps only SemiExplicitEulerDirect; the "
+                    "integrator ") +
+        integratorName(o.integrator) + " needs backend = kSimbody");
+  }
+  if (o.integrator == IntegratorKind::kSemiExplicitEuler ||
+      o.integrator == IntegratorKind::kSemiExplicitEulerDirect) {
+    const double n = period_s / o.fixed_step_s;
+    if (!(o.fixed_step_s > 0.0) || std::abs(n - std::round(n)) > 1e-9) {
+      throw std::invalid_argument("WamPlant: fixed_step_s = " + std::to_string(o.fixed_step_s) +
+                                  " must divide the control period " + std::to_string(period_s));
+    }
+  }
+  // Explicit friction is unstable at the 2 ms step: the wrist's effective inertia is so
+  // small (the links' alone, without the cable transmission's rotors) that h·b/M > 2 for its
+  // viscous friction (measured: the wrist diverges within 0.3 s of a stroke). Friction
+  // therefore needs an error-controlled integrator.
+  // kSemiExplicitEulerDirect treats the viscous part implicitly (see directPeriod).
+  if (o.friction && o.integrator == IntegratorKind::kSemiExplicitEuler) {
+    throw std::invalid_argument(
+        std::string("WamPlant: the friction option needs an error-controlled integrator "
+                    "(RungeKuttaMerson, RungeKutta3, ...) or SemiExplicitEulerDirect, got ") +
+        integratorName(o.integrator));
+  }
+  if (o.cable_transmission && o.integrator != IntegratorKind::kSemiExplicitEulerDirect) {
+    throw std::invalid_argument(
+        std::string("WamPlant: the cable_transmission option (reflected rotor inertia) needs "
+                    "SemiExplicitEulerDirect, got ") +
+        integratorName(o.integrator));
+  }
+  if (o.friction && !(o.friction_smoothing_radps > 0.0)) {
+    throw std::invalid_argument("WamPlant: friction_smoothing_radps must be > 0");
+  }
+}
 
-struct WamPlant::Impl {
-  Impl(const proto::ArmParams& p, const PlantOptions& o)
+struct SimbodyPlant {
+  SimbodyPlant(const proto::ArmParams& p, const PlantOptions& o)
       : opt(o),
         period(1.0 / p.control_rate_hz()),
         matter(sys),
         forces(sys),
         gravity(forces, matter, -SimTK::ZAxis, p.gravity_mps2()),
         discrete(forces, matter) {
-    if (o.integrator == IntegratorKind::kSemiExplicitEuler ||
-        o.integrator == IntegratorKind::kSemiExplicitEulerDirect) {
-      const double n = period / o.fixed_step_s;
-      if (!(o.fixed_step_s > 0.0) || std::abs(n - std::round(n)) > 1e-9) {
-        throw std::invalid_argument("WamPlant: fixed_step_s = " + std::to_string(o.fixed_step_s) +
-                                    " must divide the control period " + std::to_string(period));
-      }
-    }
-    // Explicit friction is unstable at the 2 ms step: the wrist's effective inertia is so
-    // small (the links' alone, without the cable transmission's rotors) that h·b/M > 2 for its
-    // viscous friction (measured: the wrist diverges within 0.3 s of a stroke). Friction
-    // therefore needs an error-controlled integrator.
-    // kSemiExplicitEulerDirect treats the viscous part implicitly (see directPeriod).
-    if (o.friction && o.integrator == IntegratorKind::kSemiExplicitEuler) {
-      throw std::invalid_argument(
-          std::string("WamPlant: the friction option needs an error-controlled integrator "
-                      "(RungeKuttaMerson, RungeKutta3, ...) or SemiExplicitEulerDirect, got ") +
-          integratorName(o.integrator));
-    }
-    if (o.cable_transmission && o.integrator != IntegratorKind::kSemiExplicitEulerDirect) {
-      throw std::invalid_argument(
-          std::string("WamPlant: the cable_transmission option (reflected rotor inertia) needs "
-                      "SemiExplicitEulerDirect, got ") +
-          integratorName(o.integrator));
-    }
     if (o.cable_transmission) {
       const CableTransmission tr(p);
       Mr = tr.reflectedInertia();
-    }
-    if (o.friction && !(o.friction_smoothing_radps > 0.0)) {
-      throw std::invalid_argument("WamPlant: friction_smoothing_radps must be > 0");
     }
     // Ground → DH frame 0: the base rotation, then base_to_shoulder_m along the rotated z.
     const Rotation R_G0(SimTK::Quaternion(p.base_qw(), p.base_qx(), p.base_qy(), p.base_qz()));
@@ -334,23 +352,26 @@ struct WamPlant::Impl {
   bool torque_dirty = true;   // the held torque changed since the last step
   SimTK::State dstate;        // the integrated state of kSemiExplicitEulerDirect
   std::int64_t direct_steps = 0, direct_realizations = 0;
+  void reset(const Vector7d& q, const Vector7d& qd);
+  void setTorque(const Vector7d& torque);
+  void stepPeriod();
+  void skipPeriod();
+  void inverseDynamics(const Vector7d& q, const Vector7d& qd, const Vector7d& qdd, Vector7d& tau) const;
+  void inverseDynamicsAtState(const Vector7d& qdd, Vector7d& tau) const;
+  void currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const;
+  void forwardDynamics(const Vector7d& q, const Vector7d& qd, const Vector7d& torque, Vector7d& qdd) const;
+  Eigen::Isometry3d racketPose(const Vector7d& q) const;
+  RacketState racketState(const Vector7d& q, const Vector7d& qd) const;
+  void linkFrames(const Vector7d& q, std::array<Eigen::Isometry3d, 8>& X_W) const;
 };
 
-WamPlant::WamPlant(const proto::ArmParams& params, const PlantOptions& options)
-    : impl_(std::make_unique<Impl>(params, options)) {
-  reset(Vector7d::Zero(), Vector7d::Zero());
-}
 
-WamPlant::~WamPlant() = default;
 
-const PlantOptions& WamPlant::options() const { return impl_->opt; }
-double WamPlant::period_s() const { return impl_->period; }
-
-void WamPlant::reset(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd) {
+void SimbodyPlant::reset(const Vector7d& q, const Vector7d& qd) {
   if (!q.allFinite() || !qd.allFinite()) {
     throw std::invalid_argument("WamPlant::reset: q and qd must be finite");
   }
-  Impl& m = *impl_;
+  SimbodyPlant& m = *this;
   SimTK::State s = m.sys.getDefaultState();
   for (int i = 0; i < kDof; ++i) {
     m.pins[i].setAngle(s, q[i]);
@@ -373,16 +394,16 @@ void WamPlant::reset(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const
   m.readState();
 }
 
-void WamPlant::setTorque(const Eigen::Ref<const Vector7d>& torque) {
-  Impl& m = *impl_;
+void SimbodyPlant::setTorque(const Vector7d& torque) {
+  SimbodyPlant& m = *this;
   if (torque == m.tau) return;
   m.tau = torque;
   for (int i = 0; i < kDof; ++i) m.tau_vec[i] = torque[i];
   m.torque_dirty = true;
 }
 
-void WamPlant::stepPeriod() {
-  Impl& m = *impl_;
+void SimbodyPlant::stepPeriod() {
+  SimbodyPlant& m = *this;
   if (m.direct()) {
     if (m.torque_dirty) m.discrete.setAllMobilityForces(m.dstate, m.tau_vec);
     m.torque_dirty = false;
@@ -418,24 +439,19 @@ void WamPlant::stepPeriod() {
   m.readState();
 }
 
-void WamPlant::skipPeriod() {
-  Impl& m = *impl_;
+void SimbodyPlant::skipPeriod() {
+  SimbodyPlant& m = *this;
   ++m.n;
   ++m.stats.periods;
   ++m.stats.skipped;
   m.time_dirty = true;
 }
 
-const Vector7d& WamPlant::q() const { return impl_->q; }
-const Vector7d& WamPlant::qd() const { return impl_->qd; }
-const Vector7d& WamPlant::torque() const { return impl_->tau; }
-const PlantStats& WamPlant::stats() const { return impl_->stats; }
-double WamPlant::totalMass_kg() const { return impl_->total_mass; }
 
-void WamPlant::inverseDynamics(const Eigen::Ref<const Vector7d>& q,
-                               const Eigen::Ref<const Vector7d>& qd,
-                               const Eigen::Ref<const Vector7d>& qdd, Vector7d& tau) const {
-  const Impl& m = *impl_;
+void SimbodyPlant::inverseDynamics(const Vector7d& q,
+                               const Vector7d& qd,
+                               const Vector7d& qdd, Vector7d& tau) const {
+  const SimbodyPlant& m = *this;
   m.setScratch(q, qd);
   m.sys.realize(m.scratch, Stage::Velocity);
   for (int i = 0; i < kDof; ++i) m.udot[i] = qdd[i];
@@ -447,9 +463,9 @@ void WamPlant::inverseDynamics(const Eigen::Ref<const Vector7d>& q,
   if (m.opt.cable_transmission) tau.noalias() += m.Mr * qdd;
 }
 
-void WamPlant::inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd,
+void SimbodyPlant::inverseDynamicsAtState(const Vector7d& qdd,
                                       Vector7d& tau) const {
-  const Impl& m = *impl_;
+  const SimbodyPlant& m = *this;
   const SimTK::State& s = m.current();
   m.sys.realize(s, Stage::Velocity);
   for (int i = 0; i < kDof; ++i) m.udot[i] = qdd[i];
@@ -459,18 +475,18 @@ void WamPlant::inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd,
   if (m.opt.cable_transmission) tau.noalias() += m.Mr * qdd;
 }
 
-void WamPlant::currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const {
-  const Impl& m = *impl_;
+void SimbodyPlant::currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const {
+  const SimbodyPlant& m = *this;
   const SimTK::State& s = m.current();
   m.sys.realize(s, Stage::Position);
   X_W[0] = toEigen(m.X_G0);
   for (int i = 0; i < kDof; ++i) X_W[i + 1] = toEigen(m.pins[i].getBodyTransform(s));
 }
 
-void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,
-                               const Eigen::Ref<const Vector7d>& qd,
-                               const Eigen::Ref<const Vector7d>& torque, Vector7d& qdd) const {
-  const Impl& m = *impl_;
+void SimbodyPlant::forwardDynamics(const Vector7d& q,
+                               const Vector7d& qd,
+                               const Vector7d& torque, Vector7d& qdd) const {
+  const SimbodyPlant& m = *this;
   m.setScratch(q, qd);
   m.sys.realize(m.scratch, Stage::Dynamics);  // calcAcceleration's precondition
   for (int i = 0; i < kDof; ++i) {
@@ -493,16 +509,16 @@ void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,
   }
 }
 
-Eigen::Isometry3d WamPlant::racketPose(const Eigen::Ref<const Vector7d>& q) const {
-  const Impl& m = *impl_;
+Eigen::Isometry3d SimbodyPlant::racketPose(const Vector7d& q) const {
+  const SimbodyPlant& m = *this;
   m.setScratch(q, Vector7d::Zero());
   m.sys.realize(m.scratch, Stage::Position);
   return toEigen(m.pins[kDof - 1].getBodyTransform(m.scratch) * m.X_7R);
 }
 
-RacketState WamPlant::racketState(const Eigen::Ref<const Vector7d>& q,
-                                  const Eigen::Ref<const Vector7d>& qd) const {
-  const Impl& m = *impl_;
+RacketState SimbodyPlant::racketState(const Vector7d& q,
+                                  const Vector7d& qd) const {
+  const SimbodyPlant& m = *this;
   m.setScratch(q, qd);
   m.sys.realize(m.scratch, Stage::Velocity);
   const MobilizedBody& b = m.pins[kDof - 1];
@@ -519,13 +535,247 @@ RacketState WamPlant::racketState(const Eigen::Ref<const Vector7d>& q,
   return r;
 }
 
-void WamPlant::linkFrames(const Eigen::Ref<const Vector7d>& q,
+void SimbodyPlant::linkFrames(const Vector7d& q,
                           std::array<Eigen::Isometry3d, 8>& X_W) const {
-  const Impl& m = *impl_;
+  const SimbodyPlant& m = *this;
   m.setScratch(q, Vector7d::Zero());
   m.sys.realize(m.scratch, Stage::Position);
   X_W[0] = toEigen(m.X_G0);
   for (int i = 0; i < kDof; ++i) X_W[i + 1] = toEigen(m.pins[i].getBodyTransform(m.scratch));
+}
+
+// ------------------------------------------------------------------ the Eigen backend
+// The same semi-explicit Euler step as SimbodyPlant::directPeriod, on RigidBodyChain: with
+// F = τ − c tanh(u₀/ε) − C(q₀, u₀) u₀ − g(q₀) and A = M(q₀) [+ M_r] [+ h B],
+//   (M + M_r + h B) u₁ = (M + M_r) u₀ + h F   ⇔   u₁ = u₀ + h A⁻¹ (F − B u₀),   q₁ = q₀ + h u₁,
+// which is SimbodyPlant's (I + G + h M⁻¹ B) u₁ = u₀ + h M⁻¹ F + G u₀ (G = M⁻¹ M_r) multiplied
+// by M, and without friction and transmission u₁ = u₀ + h M⁻¹ F. One kinematics, one RNEA,
+// one CRBA and one 7×7 Cholesky per step; the kinematics at the integrated state is kept for
+// the controller's inverse dynamics and the guard's link frames of the next tick.
+struct EigenPlant {
+  EigenPlant(const proto::ArmParams& p, const PlantOptions& o)
+      : opt(o), period(1.0 / p.control_rate_hz()), chain(p) {
+    if (o.cable_transmission) Mr = CableTransmission(p).reflectedInertia();
+    for (int i = 0; i < kDof; ++i) {
+      fric_b[i] = o.friction ? p.joint(i).viscous_friction_nms_per_rad() : 0.0;
+      fric_c[i] = o.friction ? p.joint(i).coulomb_friction_nm() : 0.0;
+    }
+    nsub = static_cast<int>(std::lround(period / o.fixed_step_s));
+  }
+
+  const RigidBodyChain::Kinematics& atState() const {
+    if (!kin_valid) {
+      chain.kinematics(q, kin);
+      kin_valid = true;
+    }
+    return kin;
+  }
+
+  void reset(const Vector7d& q0, const Vector7d& qd0) {
+    q = q0;
+    qd = qd0;
+    tau.setZero();
+    kin_valid = false;
+    stats = PlantStats{};
+  }
+
+  void stepPeriod() {
+    const double h = period / nsub;
+    Vector7d F;
+    for (int j = 0; j < nsub; ++j) {
+      const RigidBodyChain::Kinematics& k = atState();
+      chain.inverseDynamics(k, qd, Vector7d::Zero(), true, F);  // C u₀ + g
+      F = tau - F;
+      chain.massMatrix(k, A);
+      if (opt.cable_transmission) A += Mr;
+      if (opt.friction) {
+        for (int i = 0; i < kDof; ++i) {
+          F[i] -= fric_c[i] * std::tanh(qd[i] / opt.friction_smoothing_radps) + fric_b[i] * qd[i];
+          A(i, i) += h * fric_b[i];
+        }
+      }
+      llt.compute(A);
+      qd += h * llt.solve(F);
+      q += h * qd;
+      kin_valid = false;
+      ++stats.steps;
+      ++stats.realizations;
+    }
+    ++stats.periods;
+  }
+
+  void inverseDynamics(const RigidBodyChain::Kinematics& k, const Vector7d& u, const Vector7d& qdd,
+                       Vector7d& out) const {
+    chain.inverseDynamics(k, u, qdd, true, out);
+    if (opt.cable_transmission) out.noalias() += Mr * qdd;
+  }
+
+  void forwardDynamics(const Vector7d& q0, const Vector7d& u, const Vector7d& torque,
+                       Vector7d& qdd) const {
+    chain.kinematics(q0, scratch);
+    Vector7d F;
+    chain.inverseDynamics(scratch, u, Vector7d::Zero(), true, F);
+    F = torque - F;
+    if (opt.friction) {
+      for (int i = 0; i < kDof; ++i) {
+        F[i] -= fric_b[i] * u[i] + fric_c[i] * std::tanh(u[i] / opt.friction_smoothing_radps);
+      }
+    }
+    Matrix7d M;
+    chain.massMatrix(scratch, M);
+    if (opt.cable_transmission) M += Mr;
+    qdd = Eigen::LLT<Matrix7d>(M).solve(F);
+  }
+
+  PlantOptions opt;
+  double period;
+  int nsub = 1;
+  RigidBodyChain chain;
+  Matrix7d Mr = Matrix7d::Zero();
+  Vector7d fric_b = Vector7d::Zero(), fric_c = Vector7d::Zero();
+  Vector7d q = Vector7d::Zero(), qd = Vector7d::Zero(), tau = Vector7d::Zero();
+  PlantStats stats;
+  Matrix7d A;
+  Eigen::LLT<Matrix7d> llt{kDof};
+  mutable RigidBodyChain::Kinematics kin, scratch;
+  mutable bool kin_valid = false;
+};
+
+}  // namespace
+
+// ------------------------------------------------------------------ WamPlant
+struct WamPlant::Impl {
+  std::unique_ptr<SimbodyPlant> sb;
+  std::unique_ptr<EigenPlant> eg;
+};
+
+WamPlant::WamPlant(const proto::ArmParams& params, const PlantOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  checkOptions(options, 1.0 / params.control_rate_hz());
+  if (options.backend == DynamicsBackend::kEigen) {
+    impl_->eg = std::make_unique<EigenPlant>(params, options);
+  } else {
+    impl_->sb = std::make_unique<SimbodyPlant>(params, options);
+  }
+  reset(Vector7d::Zero(), Vector7d::Zero());
+}
+
+WamPlant::~WamPlant() = default;
+
+const PlantOptions& WamPlant::options() const { return impl_->eg ? impl_->eg->opt : impl_->sb->opt; }
+double WamPlant::period_s() const { return impl_->eg ? impl_->eg->period : impl_->sb->period; }
+
+void WamPlant::reset(const Eigen::Ref<const Vector7d>& q, const Eigen::Ref<const Vector7d>& qd) {
+  if (!q.allFinite() || !qd.allFinite()) {
+    throw std::invalid_argument("WamPlant::reset: q and qd must be finite");
+  }
+  if (impl_->eg) {
+    impl_->eg->reset(q, qd);
+  } else {
+    impl_->sb->reset(q, qd);
+  }
+}
+
+void WamPlant::setTorque(const Eigen::Ref<const Vector7d>& torque) {
+  if (impl_->eg) {
+    impl_->eg->tau = torque;
+  } else {
+    impl_->sb->setTorque(torque);
+  }
+}
+
+void WamPlant::stepPeriod() {
+  if (impl_->eg) {
+    impl_->eg->stepPeriod();
+  } else {
+    impl_->sb->stepPeriod();
+  }
+}
+
+void WamPlant::skipPeriod() {
+  if (impl_->eg) {
+    ++impl_->eg->stats.periods;
+    ++impl_->eg->stats.skipped;
+  } else {
+    impl_->sb->skipPeriod();
+  }
+}
+
+const Vector7d& WamPlant::q() const { return impl_->eg ? impl_->eg->q : impl_->sb->q; }
+const Vector7d& WamPlant::qd() const { return impl_->eg ? impl_->eg->qd : impl_->sb->qd; }
+const Vector7d& WamPlant::torque() const { return impl_->eg ? impl_->eg->tau : impl_->sb->tau; }
+const PlantStats& WamPlant::stats() const { return impl_->eg ? impl_->eg->stats : impl_->sb->stats; }
+double WamPlant::totalMass_kg() const {
+  return impl_->eg ? impl_->eg->chain.totalMass_kg() : impl_->sb->total_mass;
+}
+
+void WamPlant::inverseDynamicsAtState(const Eigen::Ref<const Vector7d>& qdd, Vector7d& tau) const {
+  if (impl_->eg) {
+    const EigenPlant& e = *impl_->eg;
+    e.inverseDynamics(e.atState(), e.qd, qdd, tau);
+  } else {
+    impl_->sb->inverseDynamicsAtState(qdd, tau);
+  }
+}
+
+void WamPlant::currentLinkFrames(std::array<Eigen::Isometry3d, 8>& X_W) const {
+  if (impl_->eg) {
+    impl_->eg->chain.linkFrames(impl_->eg->atState(), X_W);
+  } else {
+    impl_->sb->currentLinkFrames(X_W);
+  }
+}
+
+void WamPlant::inverseDynamics(const Eigen::Ref<const Vector7d>& q,
+                               const Eigen::Ref<const Vector7d>& qd,
+                               const Eigen::Ref<const Vector7d>& qdd, Vector7d& tau) const {
+  if (impl_->eg) {
+    const EigenPlant& e = *impl_->eg;
+    e.chain.kinematics(q, e.scratch);
+    e.inverseDynamics(e.scratch, qd, qdd, tau);
+  } else {
+    impl_->sb->inverseDynamics(q, qd, qdd, tau);
+  }
+}
+
+void WamPlant::forwardDynamics(const Eigen::Ref<const Vector7d>& q,
+                               const Eigen::Ref<const Vector7d>& qd,
+                               const Eigen::Ref<const Vector7d>& torque, Vector7d& qdd) const {
+  if (impl_->eg) {
+    impl_->eg->forwardDynamics(q, qd, torque, qdd);
+  } else {
+    impl_->sb->forwardDynamics(q, qd, torque, qdd);
+  }
+}
+
+Eigen::Isometry3d WamPlant::racketPose(const Eigen::Ref<const Vector7d>& q) const {
+  if (impl_->eg) {
+    const EigenPlant& e = *impl_->eg;
+    e.chain.kinematics(q, e.scratch);
+    return e.chain.racketPose(e.scratch);
+  }
+  return impl_->sb->racketPose(q);
+}
+
+RacketState WamPlant::racketState(const Eigen::Ref<const Vector7d>& q,
+                                  const Eigen::Ref<const Vector7d>& qd) const {
+  if (impl_->eg) {
+    const EigenPlant& e = *impl_->eg;
+    e.chain.kinematics(q, e.scratch);
+    return e.chain.racketState(e.scratch, qd);
+  }
+  return impl_->sb->racketState(q, qd);
+}
+
+void WamPlant::linkFrames(const Eigen::Ref<const Vector7d>& q,
+                          std::array<Eigen::Isometry3d, 8>& X_W) const {
+  if (impl_->eg) {
+    const EigenPlant& e = *impl_->eg;
+    e.chain.kinematics(q, e.scratch);
+    e.chain.linkFrames(e.scratch, X_W);
+  } else {
+    impl_->sb->linkFrames(q, X_W);
+  }
 }
 
 }  // namespace ttsim::arm

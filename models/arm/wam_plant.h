@@ -1,4 +1,9 @@
-// The Barrett WAM + racket as a Simbody multibody system: the truth the world runs on.
+// The Barrett WAM + racket: the truth the world runs on, with two dynamics backends of one
+// model (PlantOptions::backend): the Simbody multibody system described here, and the Eigen
+// rigid-body chain of rigid_body.h (Newton–Euler, composite-rigid-body mass matrix, Cholesky;
+// the same frames, masses, racket, base, gravity, step, friction and transmission, agreeing
+// with Simbody to round-off: tests/models/arm/rigid_body_test.cc). The Eigen backend steps
+// only kSemiExplicitEulerDirect and is several times cheaper (bench/arm).
 //
 // Seven Pin mobilizers in a chain whose body frames are libbarrett's DH link frames, so the
 // COMs and central inertias of wam7w.pbtxt apply as given (Simbody wants the inertia about
@@ -49,7 +54,20 @@ enum class IntegratorKind : std::uint8_t {
 };
 const char* integratorName(IntegratorKind kind);
 
+/// Who computes the dynamics. Both implement the same model (the same chain, masses, COMs,
+/// inertias, racket and base; cross-checked in tests/models/arm/rigid_body_test.cc).
+enum class DynamicsBackend : std::uint8_t {
+  /// Simbody (this file's multibody system), with every IntegratorKind.
+  kSimbody = 0,
+  /// RigidBodyChain (rigid_body.h): Newton–Euler, composite-rigid-body mass matrix and a 7×7
+  /// Cholesky at fixed size, no Simbody and no heap in the step. Only with
+  /// kSemiExplicitEulerDirect (the same step, friction and transmission as Simbody's).
+  kEigen = 1,
+};
+const char* backendName(DynamicsBackend backend);
+
 struct PlantOptions {
+  DynamicsBackend backend = DynamicsBackend::kSimbody;
   IntegratorKind integrator = IntegratorKind::kSemiExplicitEulerDirect;
   double accuracy = 1e-3;        ///< for the error-controlled integrators
   double fixed_step_s = 0.002;   ///< SemiExplicitEuler(Direct)'s step; must divide the period
@@ -77,7 +95,8 @@ struct PlantStats {
 class WamPlant {
  public:
   /// @throws std::invalid_argument on a bad option (fixed step not dividing the period,
-  ///         friction with kSemiExplicitEuler).
+  ///         friction with kSemiExplicitEuler, kEigen with an integrator other than
+  ///         kSemiExplicitEulerDirect).
   /// `params` must be validated (arm_params.h).
   WamPlant(const proto::ArmParams& params, const PlantOptions& options = {});
   ~WamPlant();
