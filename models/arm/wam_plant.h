@@ -67,7 +67,7 @@ enum class DynamicsBackend : std::uint8_t {
 const char* backendName(DynamicsBackend backend);
 
 struct PlantOptions {
-  DynamicsBackend backend = DynamicsBackend::kSimbody;
+  DynamicsBackend backend = DynamicsBackend::kEigen;
   IntegratorKind integrator = IntegratorKind::kSemiExplicitEulerDirect;
   double accuracy = 1e-3;        ///< for the error-controlled integrators
   double fixed_step_s = 0.002;   ///< SemiExplicitEuler(Direct)'s step; must divide the period

@@ -57,6 +57,8 @@ ArmBinding simulatedArm(const LoadedScenario& sc) {
   cfg.table = arm::tableBoxFromWorld(sc.scenario.world());
   cfg.table_guard = section.table_guard();
   cfg.plant.friction = section.joint_friction();
+  cfg.plant.backend = section.dynamics() == proto::ArmSection::SIMBODY ? arm::DynamicsBackend::kSimbody
+                                                                       : arm::DynamicsBackend::kEigen;
   cfg.compensate_friction = section.compensate_friction();
   if (section.initial_q_rad_size() == 7) cfg.initial_q_rad = postureOf(section);
   std::unique_ptr<arm::SimulatedArm> model;

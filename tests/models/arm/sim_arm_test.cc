@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 #include "models/arm/arm_params.h"
 #include "models/arm/trajectory.h"
@@ -31,6 +32,14 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ttsim::arm {
 namespace {
+
+// The defaults with the Simbody dynamics backend (for Simbody's integrators and for traces
+// recorded before the Eigen backend existed).
+SimArmConfig simbodyDefaults() {
+  SimArmConfig c = SimArmConfig::defaults();
+  c.plant.backend = DynamicsBackend::kSimbody;
+  return c;
+}
 
 Vector7d restQ() {
   Vector7d q;
@@ -110,7 +119,7 @@ TEST(SimulatedArm, TracksAQuinticStrokeAtHittingSpeed) {
 TEST(SimulatedArm, EveryIntegratorTracksTheStrokeWithinTheSameBound) {
   for (IntegratorKind kind : {IntegratorKind::kSemiExplicitEuler, IntegratorKind::kSemiExplicitEuler2,
                               IntegratorKind::kRungeKutta3, IntegratorKind::kRungeKuttaMerson}) {
-    SimArmConfig c = SimArmConfig::defaults();
+    SimArmConfig c = simbodyDefaults();
     c.plant.integrator = kind;
     SimulatedArm arm("arm", c);
     arm.resetTrial(restQ());
@@ -128,7 +137,7 @@ TEST(SimulatedArm, EveryIntegratorTracksTheStrokeWithinTheSameBound) {
 // 17 mrad on the base joint); compensated in the feed-forward, the stroke is tracked within
 // the frictionless bound.
 TEST(SimulatedArm, FrictionOptionIsFeltAndCanBeCompensated) {
-  SimArmConfig raw = SimArmConfig::defaults(), comp = SimArmConfig::defaults();
+  SimArmConfig raw = simbodyDefaults(), comp = simbodyDefaults();
   raw.plant.friction = comp.plant.friction = true;
   raw.plant.integrator = comp.plant.integrator = IntegratorKind::kRungeKuttaMerson;
   comp.compensate_friction = true;
@@ -150,7 +159,7 @@ TEST(SimulatedArm, FrictionOptionIsFeltAndCanBeCompensated) {
 // The direct stepper's implicit viscous friction follows RK-Merson's (which resolves the
 // explicit friction force) along the uncompensated stroke, where explicit Euler diverged.
 TEST(SimulatedArm, DirectStepperHandlesFrictionStably) {
-  SimArmConfig direct = SimArmConfig::defaults(), rkm = SimArmConfig::defaults();
+  SimArmConfig direct = SimArmConfig::defaults(), rkm = simbodyDefaults();
   direct.plant.friction = rkm.plant.friction = true;
   rkm.plant.integrator = IntegratorKind::kRungeKuttaMerson;
   direct.table_guard = rkm.table_guard = false;
@@ -175,30 +184,37 @@ TEST(SimulatedArm, DirectStepperHandlesFrictionStably) {
 }
 
 // The direct semi-explicit Euler stepper is Simbody's SemiExplicitEulerIntegrator at a fixed
-// 2 ms step, written without the Integrator object: same trajectory to roundoff.
+// 2 ms step, written without the Integrator object: same trajectory to roundoff. The default
+// arm (the Eigen backend, the same step on RigidBodyChain) follows both in closed loop, with
+// its own feed-forward, to 1e-9 rad.
 TEST(SimulatedArm, DirectSemiExplicitEulerEqualsSimbodysIntegrator) {
-  SimArmConfig direct = SimArmConfig::defaults(), simbody = SimArmConfig::defaults();
+  SimArmConfig direct = simbodyDefaults(), simbody = simbodyDefaults();
   direct.plant.integrator = IntegratorKind::kSemiExplicitEulerDirect;
   simbody.plant.integrator = IntegratorKind::kSemiExplicitEuler;
-  SimulatedArm a("a", direct), b("b", simbody);
+  ASSERT_EQ(SimArmConfig::defaults().plant.backend, DynamicsBackend::kEigen);
+  SimulatedArm a("a", direct), b("b", simbody), e("e", SimArmConfig::defaults());
   const auto stroke = Stroke::make();
-  double worst = 0.0;
-  for (SimulatedArm* arm : {&a, &b}) {
+  double worst = 0.0, worst_eigen = 0.0;
+  for (SimulatedArm* arm : {&a, &b, &e}) {
     arm->resetTrial(restQ());
     arm->controlTick();
     ASSERT_TRUE(arm->commandTrajectory(stroke, Stroke::hit_s()));
   }
   for (int k = 0; k < 300; ++k) {
-    for (SimulatedArm* arm : {&a, &b}) {
+    for (SimulatedArm* arm : {&a, &b, &e}) {
       arm->advancePeriod();
       arm->controlTick();
     }
     worst = std::max(worst, (a.state().q_rad - b.state().q_rad).cwiseAbs().maxCoeff());
+    worst_eigen = std::max(worst_eigen, (e.state().q_rad - a.state().q_rad).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst, 1e-12);
+  EXPECT_LT(worst_eigen, 1e-9);
   // One forward dynamics per integrated period (the first was skipped at rest).
-  EXPECT_EQ(a.plant().stats().realizations, 300 - a.plant().stats().skipped);
-  EXPECT_EQ(a.plant().stats().skipped, 1);
+  for (const SimulatedArm* arm : {&a, &e}) {
+    EXPECT_EQ(arm->plant().stats().realizations, 300 - arm->plant().stats().skipped);
+    EXPECT_EQ(arm->plant().stats().skipped, 1);
+  }
 }
 
 TEST(SimulatedArm, SkipsIntegrationOnlyWhileProvablyAtRest) {
@@ -350,10 +366,13 @@ TEST(SimulatedArm, RacketOverTheStepInterpolatesTheEndStates) {
 // and inside calcResidualForceIgnoringConstraints; those counts are measured on a separate
 // plant in the same run and must account for every allocation of a tick. The table guard is
 // off here: FCL's GJK (libccd) allocates whenever it runs (within 0.15 m of the table).
+// With the Eigen backend (the default) a tick allocates nothing at all.
 TEST(SimulatedArm, TrackingTicksAllocateNothingBeyondSimbodysInternals) {
+ for (const DynamicsBackend backend : {DynamicsBackend::kEigen, DynamicsBackend::kSimbody}) {
  for (const bool cable : {false, true}) {
-  SCOPED_TRACE(cable ? "cable transmission" : "no transmission");
+  SCOPED_TRACE(std::string(backendName(backend)) + (cable ? ", cable transmission" : ", no transmission"));
   SimArmConfig c = SimArmConfig::defaults();
+  c.plant.backend = backend;
   c.table_guard = false;
   c.plant.cable_transmission = cable;
   SimulatedArm arm("arm", c);
@@ -399,6 +418,11 @@ TEST(SimulatedArm, TrackingTicksAllocateNothingBeyondSimbodysInternals) {
   }
   EXPECT_EQ(g_allocations.load() - before, 40 * (per_step + per_id))
       << "Simbody: " << per_step << " per step, " << per_id << " per inverse dynamics";
+  if (backend == DynamicsBackend::kEigen) {
+    EXPECT_EQ(per_step, 0);
+    EXPECT_EQ(per_id, 0);
+  }
+ }
  }
 }
 
@@ -494,13 +518,13 @@ std::uint64_t strokeTrace(const SimArmConfig& config) {
 // option existed: these traces were recorded at commit e0e3669 (before the transmission) on
 // this machine's toolchain (Debian bookworm GCC, x86-64), without and with joint friction.
 TEST(SimulatedArm, TransmissionOffIsBitIdenticalToTheModelBeforeIt) {
-  EXPECT_EQ(strokeTrace(SimArmConfig::defaults()), 0x959364f76247d136ULL);
-  SimArmConfig fc = SimArmConfig::defaults();
+  EXPECT_EQ(strokeTrace(simbodyDefaults()), 0x959364f76247d136ULL);
+  SimArmConfig fc = simbodyDefaults();
   fc.plant.friction = true;
   fc.compensate_friction = true;
   EXPECT_EQ(strokeTrace(fc), 0xe1922eb46118e6c9ULL);
   // And the parameters the option reads do not enter the model while it is off.
-  SimArmConfig odd = SimArmConfig::defaults();
+  SimArmConfig odd = simbodyDefaults();
   for (int i = 0; i < kDof; ++i) {
     odd.params.set_motor_torque_max_nm(i, 1e-3);
     odd.params.set_motor_rotor_inertia_kgm2(i, 1.0);
@@ -623,7 +647,7 @@ namespace {
 // The racket the ball sees (DH chain + geometric Jacobian) is the Simbody model's racket:
 // position, normal, velocity and angular velocity at random joint states.
 TEST(SimulatedArm, RacketFromTheDhChainEqualsSimbodysRacket) {
-  SimulatedArm arm("arm", SimArmConfig::defaults());
+  SimulatedArm arm("arm", simbodyDefaults());
   std::uint64_t s = 12345;
   auto u = [&] {
     s = s * 6364136223846793005ULL + 1442695040888963407ULL;

@@ -193,6 +193,7 @@ TEST(WamPlantCableTransmission, DirectStepIsSemiExplicitEulerOnTheAugmentedInert
 
 TEST(WamPlantCableTransmission, NeedsTheDirectStepper) {
   PlantOptions o;
+  o.backend = DynamicsBackend::kSimbody;
   o.cable_transmission = true;
   o.integrator = IntegratorKind::kRungeKuttaMerson;
   try {

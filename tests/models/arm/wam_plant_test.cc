@@ -33,7 +33,9 @@ Vector7d restQ() {
 }
 
 TEST(WamPlant, SimbodyKinematicsMatchEigenTo1e12AtRandomConfigurations) {
-  const WamPlant plant(wam7wParams());
+  PlantOptions simbody;
+  simbody.backend = DynamicsBackend::kSimbody;
+  const WamPlant plant(wam7wParams(), simbody);
   const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(wam7wParams()));
   const DhChain chain(wam7wParams());
   std::mt19937_64 rng(11);
@@ -198,6 +200,7 @@ TEST(WamPlant, FixedStepMustDivideThePeriod) {
 
 TEST(WamPlant, FrictionOptionDampsAFreeSwing) {
   PlantOptions o;
+  o.backend = DynamicsBackend::kSimbody;  // the integrators below are Simbody's
   o.friction = true;
   o.integrator = IntegratorKind::kSemiExplicitEuler;
   EXPECT_THROW(WamPlant(wam7wParams(), o), std::invalid_argument);  // explicit Euler: unstable
