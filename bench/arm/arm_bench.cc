@@ -1,4 +1,5 @@
-// Cost of 1 s of arm motion at 500 Hz control, per Simbody integrator and accuracy.
+// Cost of 1 s of arm motion at 500 Hz control, per dynamics backend (Eigen, the default, and
+// Simbody), per Simbody integrator and accuracy.
 //
 // The motion: the rest posture, a 0.4 s quintic stroke from t = 0.1 s (racket 3.1 m/s at
 // its middle), then holding its end: 500 control ticks, computed torque, zero-order hold,
@@ -9,11 +10,19 @@
 //   fd_evals_per_tick  wall time per tick / wall time of one forward-dynamics evaluation
 //                   (realize(Acceleration) of this model, timed at start-up)
 //   vs_rk_merson    speed-up over RungeKuttaMerson at 1e-3 (the naive loop), timed at start-up
-//   cost_vs_default wall time / that of the default model (SemiExplicitEulerDirect 2 ms, no
-//                   friction, no transmission), timed at start-up: the price of an option
+//   cost_vs_default wall time / that of the default model (Eigen backend,
+//                   SemiExplicitEulerDirect 2 ms, no friction, no transmission), timed at
+//                   start-up: the price of an option
+//   vs_simbody      the same Simbody-backend case (timed at start-up) / this one: the Eigen
+//                   backend's speed-up (Eigen cases only)
+// BM_PlantTick_* time the plant's own work in one control tick (setTorque, stepPeriod,
+// inverseDynamicsAtState, currentLinkFrames: what SimulatedArm asks of WamPlant per tick)
+// with counter eigen_vs_simbody = Eigen's cost / Simbody's, both timed in the same run.
 // and the tracking it achieves: max and RMS joint error [rad], racket error at the hit [m].
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <ctime>
 #include <cmath>
@@ -90,16 +99,34 @@ double secondsOf(const std::function<void()>& f, int n) {
   return (threadCpu_s() - t0) / n;
 }
 
+// 1 s of stroke with the default model and these plant options, best of `reps`.
+double strokeSecond_s(const PlantOptions& plant, int reps) {
+  SimArmConfig c = SimArmConfig::defaults();
+  c.plant = plant;
+  c.compensate_friction = plant.friction;
+  SimulatedArm arm("arm", c);
+  const auto traj = stroke();
+  double best = 1e9;
+  for (int rep = 0; rep < reps; ++rep) {
+    best = std::min(best, secondsOf([&] { oneSecond(arm, *traj, nullptr, true); }, 2));
+  }
+  return best;
+}
+
 // Baselines, timed once in this run (best of 5 to resist the shared machine's noise).
 struct Baselines {
-  double fd_s = 0.0;        // one forward-dynamics evaluation
+  double fd_s = 0.0;        // one forward-dynamics evaluation (Simbody)
   double rk_merson_s = 0.0; // one simulated second with RungeKuttaMerson 1e-3
   double default_s = 0.0;   // one simulated second with the default model
+  // One simulated second with the Simbody backend's direct stepper: [friction][transmission].
+  double simbody_s[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
 };
 const Baselines& baselines() {
   static const Baselines b = [] {
     Baselines out;
-    const WamPlant plant(wam7wParams());
+    PlantOptions simbody;
+    simbody.backend = DynamicsBackend::kSimbody;
+    const WamPlant plant(wam7wParams(), simbody);
     Vector7d qdd;
     const Vector7d q = restQ(), qd = Vector7d::Constant(0.5), tau = Vector7d::Constant(1.0);
     out.fd_s = 1e9;
@@ -107,6 +134,7 @@ const Baselines& baselines() {
       out.fd_s = std::min(out.fd_s, secondsOf([&] { plant.forwardDynamics(q, qd, tau, qdd); }, 2000));
     }
     SimArmConfig c = SimArmConfig::defaults();
+    c.plant.backend = DynamicsBackend::kSimbody;
     c.plant.integrator = IntegratorKind::kRungeKuttaMerson;
     c.plant.accuracy = 1e-3;
     SimulatedArm arm("arm", c);
@@ -115,20 +143,26 @@ const Baselines& baselines() {
     for (int rep = 0; rep < 3; ++rep) {
       out.rk_merson_s = std::min(out.rk_merson_s, secondsOf([&] { oneSecond(arm, *traj, nullptr, true); }, 1));
     }
-    SimulatedArm plain("arm", SimArmConfig::defaults());
-    out.default_s = 1e9;
-    for (int rep = 0; rep < 5; ++rep) {
-      out.default_s = std::min(out.default_s, secondsOf([&] { oneSecond(plain, *traj, nullptr, true); }, 2));
+    out.default_s = strokeSecond_s(PlantOptions{}, 5);
+    for (int f = 0; f < 2; ++f) {
+      for (int t = 0; t < 2; ++t) {
+        PlantOptions o = simbody;
+        o.friction = f == 1;
+        o.cable_transmission = t == 1;
+        out.simbody_s[f][t] = strokeSecond_s(o, 5);
+      }
     }
     return out;
   }();
   return b;
 }
 
-void run(benchmark::State& state, IntegratorKind kind, double accuracy, double fixed_step,
-         bool command, bool skip, bool friction = false, bool transmission = false) {
+void run(benchmark::State& state, DynamicsBackend backend, IntegratorKind kind, double accuracy,
+         double fixed_step, bool command, bool skip, bool friction = false,
+         bool transmission = false) {
   const Baselines& base = baselines();
   SimArmConfig c = SimArmConfig::defaults();
+  c.plant.backend = backend;
   c.plant.integrator = kind;
   c.plant.accuracy = accuracy;
   c.plant.fixed_step_s = fixed_step;
@@ -157,6 +191,9 @@ void run(benchmark::State& state, IntegratorKind kind, double accuracy, double f
   state.counters["fd_evals_per_tick"] = mean / 500.0 / base.fd_s;
   state.counters["vs_rk_merson"] = base.rk_merson_s / mean;
   state.counters["cost_vs_default"] = mean / base.default_s;
+  if (backend == DynamicsBackend::kEigen && command && fixed_step == 0.002) {
+    state.counters["vs_simbody"] = base.simbody_s[friction][transmission] / mean;
+  }
   state.counters["saturated_ticks"] = static_cast<double>(r.saturated_ticks);
   if (command) {
     state.counters["max_err_rad"] = r.max_e;
@@ -167,10 +204,26 @@ void run(benchmark::State& state, IntegratorKind kind, double accuracy, double f
   state.counters["steps_per_tick"] = r.steps_per_tick;
 }
 
-#define TTSIM_ARM_BENCH(name, kind, acc, step, command, skip)                             \
-  void name(benchmark::State& s) { run(s, IntegratorKind::kind, acc, step, command, skip); } \
+#define TTSIM_ARM_BENCH_B(name, backend, kind, acc, step, command, skip)                      \
+  void name(benchmark::State& s) {                                                           \
+    run(s, DynamicsBackend::backend, IntegratorKind::kind, acc, step, command, skip);        \
+  }                                                                                          \
   BENCHMARK(name)->Unit(benchmark::kMillisecond)->MinTime(0.5)
+#define TTSIM_ARM_BENCH(name, kind, acc, step, command, skip) \
+  TTSIM_ARM_BENCH_B(name, kSimbody, kind, acc, step, command, skip)
 
+// The Eigen backend (the default).
+TTSIM_ARM_BENCH_B(BM_Stroke1s_Eigen_SemiExplicitEulerDirect_2ms, kEigen, kSemiExplicitEulerDirect, 0, 0.002, true, true);
+void BM_Stroke1s_Eigen_Friction_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
+  run(s, DynamicsBackend::kEigen, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true);
+}
+BENCHMARK(BM_Stroke1s_Eigen_Friction_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+void BM_Stroke1s_Eigen_TransmissionFriction_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
+  run(s, DynamicsBackend::kEigen, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true, true);
+}
+BENCHMARK(BM_Stroke1s_Eigen_TransmissionFriction_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+TTSIM_ARM_BENCH_B(BM_Rest1s_Eigen_SemiExplicitEulerDirect_2ms_noskip, kEigen, kSemiExplicitEulerDirect, 0, 0.002, false, false);
+// The Simbody backend.
 TTSIM_ARM_BENCH(BM_Stroke1s_SemiExplicitEulerDirect_2ms, kSemiExplicitEulerDirect, 0, 0.002, true, true);
 TTSIM_ARM_BENCH(BM_Stroke1s_SemiExplicitEulerDirect_1ms, kSemiExplicitEulerDirect, 0, 0.001, true, true);
 TTSIM_ARM_BENCH(BM_Stroke1s_SemiExplicitEuler_2ms, kSemiExplicitEuler, 0, 0.002, true, true);
@@ -183,26 +236,76 @@ TTSIM_ARM_BENCH(BM_Stroke1s_RungeKuttaFeldberg_acc1e3, kRungeKuttaFeldberg, 1e-3
 TTSIM_ARM_BENCH(BM_Stroke1s_Verlet_acc1e3, kVerlet, 1e-3, 0.002, true, true);
 // With joint friction (compensated in the feed-forward).
 void BM_Stroke1s_Friction_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
-  run(s, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true);
+  run(s, DynamicsBackend::kSimbody, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true);
 }
 BENCHMARK(BM_Stroke1s_Friction_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 void BM_Stroke1s_Friction_RungeKuttaMerson_acc1e3(benchmark::State& s) {
-  run(s, IntegratorKind::kRungeKuttaMerson, 1e-3, 0.002, true, true, true);
+  run(s, DynamicsBackend::kSimbody, IntegratorKind::kRungeKuttaMerson, 1e-3, 0.002, true, true, true);
 }
 BENCHMARK(BM_Stroke1s_Friction_RungeKuttaMerson_acc1e3)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 // With the cable transmission (reflected rotor inertia in the step, motor-side saturation),
 // alone and with friction.
 void BM_Stroke1s_Transmission_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
-  run(s, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, false, true);
+  run(s, DynamicsBackend::kSimbody, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, false, true);
 }
 BENCHMARK(BM_Stroke1s_Transmission_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 void BM_Stroke1s_TransmissionFriction_SemiExplicitEulerDirect_2ms(benchmark::State& s) {
-  run(s, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true, true);
+  run(s, DynamicsBackend::kSimbody, IntegratorKind::kSemiExplicitEulerDirect, 0, 0.002, true, true, true, true);
 }
 BENCHMARK(BM_Stroke1s_TransmissionFriction_SemiExplicitEulerDirect_2ms)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 // 1 s holding the rest posture: skipped while provably at rest, and integrated.
 TTSIM_ARM_BENCH(BM_Rest1s_SemiExplicitEulerDirect_2ms_skip, kSemiExplicitEulerDirect, 0, 0.002, false, true);
 TTSIM_ARM_BENCH(BM_Rest1s_SemiExplicitEulerDirect_2ms_noskip, kSemiExplicitEulerDirect, 0, 0.002, false, false);
+
+// The plant's work per control tick, as SimulatedArm asks for it.
+double plantTicks(WamPlant& plant, int n) {
+  Vector7d tau, qdd;
+  std::array<Eigen::Isometry3d, 8> X;
+  double sink = 0.0;
+  plant.reset(restQ(), Vector7d::Constant(0.5));
+  for (int k = 0; k < n; ++k) {
+    plant.currentLinkFrames(X);
+    qdd = Vector7d::Constant(std::sin(0.01 * k));
+    plant.inverseDynamicsAtState(qdd, tau);
+    plant.setTorque(tau);
+    plant.stepPeriod();
+    sink += X[7].translation().x();
+  }
+  return sink;
+}
+
+double plantTick_s(DynamicsBackend backend, int reps) {
+  PlantOptions o;
+  o.backend = backend;
+  WamPlant plant(wam7wParams(), o);
+  double best = 1e9;
+  for (int rep = 0; rep < reps; ++rep) {
+    best = std::min(best, secondsOf([&] { benchmark::DoNotOptimize(plantTicks(plant, 500)); }, 1) / 500);
+  }
+  return best;
+}
+
+void BM_PlantTick(benchmark::State& state, DynamicsBackend backend) {
+  static const double simbody = plantTick_s(DynamicsBackend::kSimbody, 5);
+  PlantOptions o;
+  o.backend = backend;
+  WamPlant plant(wam7wParams(), o);
+  double sum = 0.0;
+  int n = 0;
+  for (auto _ : state) {
+    const double t0 = threadCpu_s();
+    benchmark::DoNotOptimize(plantTicks(plant, 500));
+    sum += threadCpu_s() - t0;
+    ++n;
+  }
+  const double per_tick = sum / n / 500;
+  state.counters["us_per_tick"] = 1e6 * per_tick;
+  state.counters["eigen_vs_simbody"] = per_tick / simbody;
+}
+void BM_PlantTick_Eigen(benchmark::State& s) { BM_PlantTick(s, DynamicsBackend::kEigen); }
+void BM_PlantTick_Simbody(benchmark::State& s) { BM_PlantTick(s, DynamicsBackend::kSimbody); }
+BENCHMARK(BM_PlantTick_Eigen)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+BENCHMARK(BM_PlantTick_Simbody)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 
 }  // namespace
 }  // namespace ttsim::arm

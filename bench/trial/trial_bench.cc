@@ -8,6 +8,8 @@
 //                               (predictions from the oracle: no cameras, no EKF)
 //   BM_FullDefault              the embedded default scenario, as `ttsim run`: cameras
 //                               60 Hz, ball_ekf, analytic_player, arm, landing_map, tracer
+//   BM_FullDefault_SimbodyArm   the same with `arm { dynamics: SIMBODY }` (the arm's dynamics
+//                               from Simbody instead of the default Eigen chain)
 // Figures, on this thread's CPU time (the cost on one core, whatever else runs):
 //   x_realtime         simulated seconds per CPU second
 //   ms_per_trial       CPU milliseconds per trial
@@ -15,6 +17,8 @@
 //                      the same run (best of 3): what the robot's side costs on top of the
 //                      world's
 //   sim_s_per_trial    simulated seconds per trial (trials with a return last longer)
+//   vs_simbody_arm     CPU time per trial / that of BM_FullDefault_SimbodyArm's scenario,
+//                      timed in the same run (best of 3): the Eigen arm's saving
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -73,7 +77,15 @@ Run runOnce(const LoadedScenario& sc) {
   return out;
 }
 
+const char* const kSimbodyArm = "simbody-arm";
+
 const LoadedScenario& scenario(const char* text) {
+  static const LoadedScenario simbody = [] {
+    LoadedScenario sc = loadDefaultScenario(app::validationEnv());
+    sc.scenario.mutable_arm()->set_dynamics(proto::ArmSection::SIMBODY);
+    return sc;
+  }();
+  if (text == kSimbodyArm) return simbody;
   static const LoadedScenario base = loadScenarioText(kBaseline, "baseline.pbtxt", app::validationEnv());
   static const LoadedScenario player =
       loadScenarioText(kOraclePlayer, "oracle-player.pbtxt", app::validationEnv());
@@ -93,8 +105,19 @@ double baselinePerTrial_s() {
   return b;
 }
 
+// The same for the default scenario with the Simbody arm.
+double simbodyArmPerTrial_s() {
+  static const double b = [] {
+    double best = 1e9;
+    for (int rep = 0; rep < 3; ++rep) best = std::min(best, runOnce(scenario(kSimbodyArm)).cpu_s);
+    return best / kTrials;
+  }();
+  return b;
+}
+
 void bench(benchmark::State& state, const char* text) {
   const double base = baselinePerTrial_s();
+  const double simbody_arm = simbodyArmPerTrial_s();
   const LoadedScenario& sc = scenario(text);
   double cpu = 0.0, sim = 0.0, success = 0.0;
   int n = 0;
@@ -109,6 +132,7 @@ void bench(benchmark::State& state, const char* text) {
   state.counters["x_realtime"] = sim / cpu;
   state.counters["ms_per_trial"] = 1e3 * per_trial;
   state.counters["vs_baseline"] = per_trial / base;
+  state.counters["vs_simbody_arm"] = per_trial / simbody_arm;
   state.counters["sim_s_per_trial"] = sim / (n * kTrials);
   state.counters["success_rate"] = success;
 }
@@ -116,9 +140,11 @@ void bench(benchmark::State& state, const char* text) {
 void BM_Baseline_OracleNoPlayer(benchmark::State& s) { bench(s, kBaseline); }
 void BM_OraclePlayer(benchmark::State& s) { bench(s, kOraclePlayer); }
 void BM_FullDefault(benchmark::State& s) { bench(s, nullptr); }
+void BM_FullDefault_SimbodyArm(benchmark::State& s) { bench(s, kSimbodyArm); }
 BENCHMARK(BM_Baseline_OracleNoPlayer)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_OraclePlayer)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_FullDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_FullDefault_SimbodyArm)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 }  // namespace ttsim
