@@ -1,8 +1,9 @@
 # The simulated Barrett WAM.
 #   ttsim_arm_params: the parameter data file (wam7w.pbtxt), embedded, parsed and validated;
 #                     the cable transmission (transmission.h, Eigen only).
-#   ttsim_arm:        Simbody model, computed-torque controller, safety, the engine model.
-# Only this folder's .cc files include Simbody.h.
+#   ttsim_arm:        the plant (Eigen rigid-body chain, the default, or the Simbody model),
+#                     computed-torque controller, safety, the engine model.
+# Only wam_plant.cc includes Simbody.h (rigid_body.cc is Eigen only).
 
 ttsim_embed_text(WAM7W_PARAMS_CC kTtsimWam7wParams ${CMAKE_CURRENT_SOURCE_DIR}/wam7w.pbtxt)
 add_library(ttsim_arm_params STATIC arm_params.cc transmission.cc ${WAM7W_PARAMS_CC})

@@ -112,8 +112,8 @@ class WamPlant {
   void reset(const Eigen::Ref<const Vector7d>& q_rad, const Eigen::Ref<const Vector7d>& qd_radps);
   /// Torque held from now on [N·m] (zero-order hold).
   void setTorque(const Eigen::Ref<const Vector7d>& torque_Nm);
-  /// Integrate one control period under the held torque. Our code allocates nothing here;
-  /// Simbody 3.7 does internally (measured: 2 per period with kSemiExplicitEulerDirect,
+  /// Integrate one control period under the held torque. Our code allocates nothing here
+  /// (the Eigen backend nothing at all); Simbody 3.7 does internally (measured: 2 per period with kSemiExplicitEulerDirect,
   /// ~55 with its Integrator classes, which also reinitialize at every torque change).
   void stepPeriod();
   /// Let one control period pass without integrating (the caller has proven the arm is at
