@@ -19,6 +19,10 @@
 //   sim_s_per_trial    simulated seconds per trial (trials with a return last longer)
 //   vs_simbody_arm     CPU time per trial / that of BM_FullDefault_SimbodyArm's scenario,
 //                      timed in the same run (best of 3): the Eigen arm's saving
+// The first kTrials trials are cheaper than the study's average: over the default run's 100
+// trials the player's IK (failing restarts on balls it cannot reach, re-planned at every
+// estimate) grows to ~70 % of the instructions (callgrind, Eigen arm), so `ttsim run` costs
+// ~2.3x more per simulated second than BM_FullDefault shows.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
