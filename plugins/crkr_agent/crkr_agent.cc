@@ -36,8 +36,10 @@ void accel(const player::FlightModel& m, const Eigen::Vector3d& v, Eigen::Vector
 }  // namespace
 
 double trialCost(const proto::CrkrAgentConfig& c, double distance_m) {
-  const double d = std::max(distance_m, c.cost_floor_m()) / c.cost_distance_m();
-  return d * d;
+  const double u = std::max(distance_m, c.cost_floor_m()) / c.cost_distance_m();
+  if (c.cost_form() == proto::CrkrAgentConfig::INVERSE_GAUSSIAN_REWARD)
+    return std::exp(std::min(0.5 * u * u, 300.0));
+  return u * u;
 }
 
 void flyBy(const player::FlightModel& model, Eigen::Vector3d& p, Eigen::Vector3d& v, double dt_s) {
@@ -103,6 +105,12 @@ proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
   positive("cost_distance_m", c.cost_distance_m());
   positive("cost_floor_m", c.cost_floor_m());
   positive("refused_distance_m", c.refused_distance_m());
+  if (!(c.exploration_demonstration_fraction() >= 0.0) ||
+      !std::isfinite(c.exploration_demonstration_fraction()))
+    bad("exploration_demonstration_fraction", c.exploration_demonstration_fraction(),
+        "a finite value >= 0");
+  if (!std::isfinite(c.prior_linear_ridge()))
+    bad("prior_linear_ridge", c.prior_linear_ridge(), "a finite value (< 0: constant prior)");
   const auto& st = c.stroke();
   positive("stroke.swing_s", st.swing_s());
   positive("stroke.follow_through_s", st.follow_through_s());
@@ -134,13 +142,15 @@ CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm
   period_s_ = 1.0 / static_cast<double>(rate_hz_);
   flight_.g_mps2 = cfg_.stroke().gravity_mps2();
   flight_.drag_k_per_m = cfg_.stroke().drag_k_per_m();
-  crkr_ = std::make_unique<learning::Crkr>(crkrConfig(Eigen::VectorXd::Zero(kDeltaDim)));
+  crkr_ = std::make_unique<learning::Crkr>(
+      crkrConfig(Eigen::VectorXd::Zero(kDeltaDim), Eigen::MatrixXd()));
   delta_ = Eigen::VectorXd::Zero(kDeltaDim);
 }
 
 CrkrAgent::~CrkrAgent() = default;
 
-learning::CrkrConfig CrkrAgent::crkrConfig(const Eigen::VectorXd& prior_mean) const {
+learning::CrkrConfig CrkrAgent::crkrConfig(const Eigen::VectorXd& prior_mean,
+                                           const Eigen::MatrixXd& demo_covariance) const {
   learning::CrkrConfig c;
   c.state_dim = kStateDim;
   c.output_dim = kDeltaDim;
@@ -152,6 +162,11 @@ learning::CrkrConfig CrkrAgent::crkrConfig(const Eigen::VectorXd& prior_mean) co
   c.exploration_scale.head<7>().setConstant(cfg_.exploration_q_rad());
   c.exploration_scale.segment<7>(7).setConstant(cfg_.exploration_qd_radps());
   c.exploration_scale[14] = cfg_.exploration_t_s();
+  const double f = cfg_.exploration_demonstration_fraction();
+  if (f > 0.0 && demo_covariance.size() != 0) {
+    c.exploration_covariance = f * f * demo_covariance;
+    c.exploration_covariance.diagonal() += c.exploration_scale.array().square().matrix();
+  }
   return c;
 }
 
@@ -160,7 +175,22 @@ void CrkrAgent::rebuildWithDemonstrationPrior() {
   const int n = crkr_->size();
   if (n == 0) return;  // no demonstrations: the paper's δ₀ = 0 is useless here, but honest
   const Eigen::VectorXd mean = crkr_->deltas().colwise().mean().transpose();
-  auto rebuilt = std::make_unique<learning::Crkr>(crkrConfig(mean));
+  const Eigen::MatrixXd centred = crkr_->deltas().rowwise() - mean.transpose();
+  const Eigen::MatrixXd cov = centred.transpose() * centred / static_cast<double>(n);
+  learning::CrkrConfig c = crkrConfig(mean, cov);
+  if (cfg_.prior_linear_ridge() >= 0.0) {
+    // Ridge least squares of δ on s in kernel units: B̃ = Dcᵀ S̃c (S̃cᵀ S̃c + n ρ I)⁻¹, B = B̃ / ℓ.
+    const Eigen::VectorXd s_mean = crkr_->states().colwise().mean().transpose();
+    Eigen::MatrixXd sc = crkr_->states().rowwise() - s_mean.transpose();
+    for (int i = 0; i < kStateDim; ++i) sc.col(i) /= cfg_.kernel_length_scale(i);
+    Eigen::MatrixXd g = sc.transpose() * sc;
+    g.diagonal().array() += n * cfg_.prior_linear_ridge() + 1e-9;
+    Eigen::MatrixXd b = g.ldlt().solve(sc.transpose() * centred).transpose();  // 15 x 6
+    for (int i = 0; i < kStateDim; ++i) b.col(i) /= cfg_.kernel_length_scale(i);
+    c.prior_slope = b;
+    c.prior_state = s_mean;
+  }
+  auto rebuilt = std::make_unique<learning::Crkr>(c);
   for (int k = 0; k < n; ++k)
     rebuilt->add(crkr_->states().row(k).transpose(), crkr_->deltas().row(k).transpose(),
                  crkr_->costs()[k]);
@@ -241,9 +271,11 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
   player::HitPlan h;
   if (demonstrating_) {
     // The teacher: the analytic player's plan for the predicted hitting-plane crossing.
-    h = planner_.plan(
-        hit_t_s_, hit_p_, hit_v_, rest_, 1.0,
-        [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03);
+    h = cfg_.teacher_fallback_seeds()
+            ? planner_.plan(
+                  hit_t_s_, hit_p_, hit_v_, rest_, 1.0,
+                  [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03)
+            : planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, 1.0);
     if (!h.ok) {
       refused_ = "teacher: " + h.reason;
       decided_ = false;  // not a demonstration; nothing is learned from this ball

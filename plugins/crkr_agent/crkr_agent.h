@@ -89,7 +89,8 @@ class CrkrAgent final : public Component {
   double tableDistance(const Vector7d& q) const;
   double nextTick_s(double t_s) const;
   Eigen::Vector3d ballAt(double t_s) const;
-  learning::CrkrConfig crkrConfig(const Eigen::VectorXd& prior_mean) const;
+  learning::CrkrConfig crkrConfig(const Eigen::VectorXd& prior_mean,
+                                  const Eigen::MatrixXd& demo_covariance) const;
   void rebuildWithDemonstrationPrior();
 
   proto::CrkrAgentConfig cfg_;

@@ -51,6 +51,16 @@ proto::CrkrState toProto(const Crkr& crkr) {
   fill(cfg->mutable_kernel_length_scale(), c.length_scale);
   fill(cfg->mutable_prior_mean(), c.prior_mean);
   fill(cfg->mutable_exploration_scale(), c.exploration_scale);
+  if (c.exploration_covariance.size() != 0) {
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> e =
+        c.exploration_covariance;
+    fill(cfg->mutable_exploration_covariance(), Eigen::Map<const Eigen::VectorXd>(e.data(), e.size()));
+  }
+  if (c.prior_slope.size() != 0) {
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> b = c.prior_slope;
+    fill(cfg->mutable_prior_slope(), Eigen::Map<const Eigen::VectorXd>(b.data(), b.size()));
+    fill(cfg->mutable_prior_state(), c.prior_state);
+  }
   for (int j = 0; j < crkr.size(); ++j) {
     auto* s = out.add_sample();
     fill(s->mutable_state(), crkr.states().row(j).transpose());
@@ -70,6 +80,24 @@ Crkr crkrFromProto(const proto::CrkrState& state) {
     c.length_scale = toVector(cfg.kernel_length_scale());
     c.prior_mean = toVector(cfg.prior_mean());
     c.exploration_scale = toVector(cfg.exploration_scale());
+    const int od = c.output_dim, sd = c.state_dim;
+    if (cfg.exploration_covariance_size() != 0) {
+      if (cfg.exploration_covariance_size() != od * od)
+        throw std::invalid_argument("exploration_covariance: expected output_dim² values");
+      const Eigen::VectorXd e = toVector(cfg.exploration_covariance());
+      c.exploration_covariance =
+          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              e.data(), od, od);
+    }
+    if (cfg.prior_slope_size() != 0) {
+      if (cfg.prior_slope_size() != od * sd)
+        throw std::invalid_argument("prior_slope: expected output_dim x state_dim values");
+      const Eigen::VectorXd b = toVector(cfg.prior_slope());
+      c.prior_slope =
+          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              b.data(), od, sd);
+      c.prior_state = toVector(cfg.prior_state());
+    }
     Crkr crkr(c);
     for (const auto& s : state.sample())
       crkr.add(toVector(s.state()), toVector(s.delta()), s.cost());

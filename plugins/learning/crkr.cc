@@ -45,6 +45,18 @@ void CrkrConfig::validate() {
   }
   if (!prior_mean.allFinite())
     throw std::invalid_argument("crkr.prior_mean: expected finite values");
+  if (prior_slope.size() != 0 || prior_state.size() != 0) {
+    if (prior_slope.rows() != output_dim || prior_slope.cols() != state_dim) {
+      throw std::invalid_argument("crkr.prior_slope: expected " + std::to_string(output_dim) +
+                                  " x " + std::to_string(state_dim) + ", got " +
+                                  std::to_string(prior_slope.rows()) + " x " +
+                                  std::to_string(prior_slope.cols()));
+    }
+    if (prior_state.size() != state_dim)
+      throw std::invalid_argument(sizeMessage("crkr.prior_state", state_dim, prior_state.size()));
+    if (!prior_slope.allFinite() || !prior_state.allFinite())
+      throw std::invalid_argument("crkr.prior_slope, prior_state: expected finite values");
+  }
   if (exploration_scale.size() != output_dim) {
     throw std::invalid_argument(
         sizeMessage("crkr.exploration_scale", output_dim, exploration_scale.size()));
@@ -52,11 +64,31 @@ void CrkrConfig::validate() {
   if (!exploration_scale.allFinite() || (exploration_scale.array() < 0.0).any()) {
     throw std::invalid_argument("crkr.exploration_scale: expected finite values >= 0");
   }
+  if (exploration_covariance.size() != 0) {
+    if (exploration_covariance.rows() != output_dim || exploration_covariance.cols() != output_dim) {
+      throw std::invalid_argument("crkr.exploration_covariance: expected " +
+                                  std::to_string(output_dim) + " x " + std::to_string(output_dim) +
+                                  ", got " + std::to_string(exploration_covariance.rows()) + " x " +
+                                  std::to_string(exploration_covariance.cols()));
+    }
+    if (!exploration_covariance.allFinite() ||
+        !exploration_covariance.isApprox(exploration_covariance.transpose(), 1e-12)) {
+      throw std::invalid_argument("crkr.exploration_covariance: expected a finite symmetric matrix");
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(exploration_covariance);
+    if (llt.info() != Eigen::Success) {
+      throw std::invalid_argument("crkr.exploration_covariance: expected a positive definite matrix");
+    }
+  }
 }
 
 Crkr::Crkr(CrkrConfig config) : config_(std::move(config)) {
   config_.validate();
   inv_length2_ = config_.length_scale.array().square().inverse();
+  if (config_.exploration_covariance.size() != 0) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(config_.exploration_covariance);
+    explore_factor_ = llt.matrixL();
+  }
   reserve(16);
 }
 
@@ -84,6 +116,13 @@ void Crkr::forwardSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd& out) const 
   }
 }
 
+void Crkr::priorMean(const Eigen::Ref<const Eigen::VectorXd>& state,
+                     Eigen::Ref<Eigen::VectorXd> out) const {
+  out = config_.prior_mean;
+  if (config_.prior_slope.size() != 0)
+    out.noalias() += config_.prior_slope * (state - config_.prior_state);
+}
+
 void Crkr::add(const Eigen::Ref<const Eigen::VectorXd>& state,
                const Eigen::Ref<const Eigen::VectorXd>& delta, double cost) {
   if (state.size() != config_.state_dim)
@@ -106,7 +145,9 @@ void Crkr::add(const Eigen::Ref<const Eigen::VectorXd>& state,
   const double d = std::sqrt(d2);
   lt_.col(n_).head(n_) = v_.head(n_);
   lt_(n_, n_) = d;
-  Eigen::VectorXd target = delta - config_.prior_mean;
+  Eigen::VectorXd target(config_.output_dim);
+  priorMean(state, target);
+  target = delta - target;
   if (n_ > 0) target.noalias() -= w_.topRows(n_).transpose() * v_.head(n_);
   w_.row(n_) = target.transpose() / d;
   states_.row(n_) = state.transpose();
@@ -124,7 +165,7 @@ double Crkr::predict(const Eigen::Ref<const Eigen::VectorXd>& state,
   }
   for (int j = 0; j < n_; ++j) k_(j) = kernel(states_.row(j).transpose(), state);
   forwardSolve(k_, v_);
-  mean = config_.prior_mean;
+  priorMean(state, mean);
   if (n_ > 0) mean.noalias() += w_.topRows(n_).transpose() * v_.head(n_);
   return std::max(0.0, 1.0 + config_.ridge - v_.head(n_).squaredNorm());
 }
@@ -137,8 +178,14 @@ double Crkr::variance(const Eigen::Ref<const Eigen::VectorXd>& state) const {
 void Crkr::sample(const Eigen::Ref<const Eigen::VectorXd>& state, RngStream& rng,
                   Eigen::Ref<Eigen::VectorXd> delta) const {
   const double sigma = std::sqrt(predict(state, delta));
-  for (int o = 0; o < config_.output_dim; ++o)
-    delta(o) += sigma * config_.exploration_scale(o) * rng.normal();
+  if (explore_factor_.size() == 0) {
+    for (int o = 0; o < config_.output_dim; ++o)
+      delta(o) += sigma * config_.exploration_scale(o) * rng.normal();
+    return;
+  }
+  Eigen::VectorXd z(config_.output_dim);
+  for (int o = 0; o < config_.output_dim; ++o) z(o) = sigma * rng.normal();
+  delta.noalias() += explore_factor_.triangularView<Eigen::Lower>() * z;
 }
 
 Eigen::MatrixXd Crkr::factor() const {
@@ -159,7 +206,12 @@ Eigen::MatrixXd Crkr::gram() const {
 void Crkr::batchFactor(Eigen::MatrixXd& factor, Eigen::MatrixXd& whitened) const {
   const Eigen::LLT<Eigen::MatrixXd> llt(gram());
   factor = llt.matrixL();
-  Eigen::MatrixXd centred = deltas_.topRows(n_).rowwise() - config_.prior_mean.transpose();
+  Eigen::MatrixXd centred(n_, config_.output_dim);
+  Eigen::VectorXd m(config_.output_dim);
+  for (int j = 0; j < n_; ++j) {
+    priorMean(states_.row(j).transpose(), m);
+    centred.row(j) = deltas_.row(j) - m.transpose();
+  }
   whitened = llt.matrixL().solve(centred);
 }
 

@@ -17,7 +17,10 @@
 //   l = L⁻¹ k_new (forward substitution),  d = sqrt(1 + λc − lᵀl),
 //   L ← [L 0; lᵀ d],  W ← [W; (δ − δ₀ − Wᵀl)ᵀ / d]
 // which is O(n²); existing rows never change. Prediction: v = L⁻¹ k(s), δ̄ = δ₀ + Wᵀv,
-// σ² = 1 + λ − vᵀv (O(n²)). batchFactor() recomputes L and W from scratch for tests.
+// σ² = 1 + λ − vᵀv (O(n²)).
+// Exploration shape: Σ(s) = σ²(s) E. The paper's Σ is isotropic (E = I); E = diag(e²) scales the
+// mixed units; a full E (e.g. the covariance of the demonstrations' δ plus a diagonal floor)
+// explores along the directions in which hitting configurations vary with the state. batchFactor() recomputes L and W from scratch for tests.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,7 +35,14 @@ struct CrkrConfig {
   double ridge = 0.5;                 // λ (> 0)
   Eigen::VectorXd length_scale;       // ℓ per state dimension (> 0), size state_dim
   Eigen::VectorXd prior_mean;         // δ₀, size output_dim (empty: zeros)
+  // An affine prior mean δ₀(s) = prior_mean + prior_slope (s − prior_state): prior_slope is
+  // output_dim × state_dim, prior_state size state_dim (both empty: the constant δ₀).
+  Eigen::MatrixXd prior_slope;
+  Eigen::VectorXd prior_state;
   Eigen::VectorXd exploration_scale;  // e, size output_dim (empty: ones)
+  // E, the shape of Σ(s) = σ²(s) E as a full output_dim × output_dim covariance (symmetric
+  // positive definite); empty: E = diag(e²). With it, exploration_scale is not used.
+  Eigen::MatrixXd exploration_covariance;
 
   // Fills empty prior_mean / exploration_scale and checks sizes and signs.
   // \throws std::invalid_argument naming the field, value and what was expected.
@@ -63,9 +73,13 @@ class Crkr {
                  Eigen::Ref<Eigen::VectorXd> mean) const;
   double variance(const Eigen::Ref<const Eigen::VectorXd>& state) const;
 
-  // δ ~ N(δ̄(s), σ²(s) diag(e²)) into `delta`, using the stream's own normal transform.
+  // δ ~ N(δ̄(s), σ²(s) E) into `delta` (E = diag(e²) or exploration_covariance), using the
+  // stream's own normal transform: δ = δ̄ + σ L z with E = L Lᵀ and z ~ N(0, I).
   void sample(const Eigen::Ref<const Eigen::VectorXd>& state, RngStream& rng,
               Eigen::Ref<Eigen::VectorXd> delta) const;
+
+  // δ₀(s) into `out` (size output_dim).
+  void priorMean(const Eigen::Ref<const Eigen::VectorXd>& state, Eigen::Ref<Eigen::VectorXd> out) const;
 
   // The samples (first size() rows are valid).
   Eigen::Ref<const Eigen::MatrixXd> states() const { return states_.topRows(n_); }
@@ -84,6 +98,7 @@ class Crkr {
 
   CrkrConfig config_;
   Eigen::VectorXd inv_length2_;  // 1/ℓ²
+  Eigen::MatrixXd explore_factor_;  // L of E = L Lᵀ (empty: diag(e))
   int n_ = 0;
   Eigen::MatrixXd states_;  // capacity × state_dim
   Eigen::MatrixXd deltas_;  // capacity × output_dim
