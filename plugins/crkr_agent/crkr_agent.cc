@@ -105,10 +105,18 @@ proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
   positive("cost_distance_m", c.cost_distance_m());
   positive("cost_floor_m", c.cost_floor_m());
   positive("refused_distance_m", c.refused_distance_m());
+  positive("teacher_speed_scale", c.teacher_speed_scale());
   if (!(c.exploration_demonstration_fraction() >= 0.0) ||
       !std::isfinite(c.exploration_demonstration_fraction()))
     bad("exploration_demonstration_fraction", c.exploration_demonstration_fraction(),
         "a finite value >= 0");
+  if (c.kernel_hit_length_scale_size() != 0 && c.kernel_hit_length_scale_size() != 3)
+    bad("kernel_hit_length_scale (count)", c.kernel_hit_length_scale_size(),
+        "none or 3 values (x [m], z [m], t [s] of the hit)");
+  for (int i = 0; i < c.kernel_hit_length_scale_size(); ++i)
+    positive("kernel_hit_length_scale[" + std::to_string(i) + "]", c.kernel_hit_length_scale(i));
+  if (!(c.kernel_hit_ridge() >= 0.0) || !std::isfinite(c.kernel_hit_ridge()))
+    bad("kernel_hit_ridge", c.kernel_hit_ridge(), "a finite value >= 0");
   if (!std::isfinite(c.prior_linear_ridge()))
     bad("prior_linear_ridge", c.prior_linear_ridge(), "a finite value (< 0: constant prior)");
   const auto& st = c.stroke();
@@ -189,6 +197,25 @@ void CrkrAgent::rebuildWithDemonstrationPrior() {
     for (int i = 0; i < kStateDim; ++i) b.col(i) /= cfg_.kernel_length_scale(i);
     c.prior_slope = b;
     c.prior_state = s_mean;
+  }
+  if (cfg_.kernel_hit_length_scale_size() == 3) {
+    // Affine least squares of (x, z of the racket at the hit, δ[14]) on s, in kernel units.
+    Eigen::MatrixXd y(n, 3);
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d p =
+          planner_.kinematics().racketPose(crkr_->deltas().row(k).head<7>().transpose()).translation();
+      y.row(k) << p.x(), p.z(), crkr_->deltas()(k, 14);
+    }
+    const Eigen::VectorXd s_mean = crkr_->states().colwise().mean().transpose();
+    Eigen::MatrixXd sc = crkr_->states().rowwise() - s_mean.transpose();
+    for (int i = 0; i < kStateDim; ++i) sc.col(i) /= cfg_.kernel_length_scale(i);
+    const Eigen::MatrixXd yc = y.rowwise() - y.colwise().mean();
+    Eigen::MatrixXd g = sc.transpose() * sc;
+    g.diagonal().array() += n * cfg_.kernel_hit_ridge() + 1e-9;
+    Eigen::MatrixXd a = g.ldlt().solve(sc.transpose() * yc).transpose();  // 3 x 6
+    for (int i = 0; i < kStateDim; ++i) a.col(i) /= cfg_.kernel_length_scale(i);
+    for (int r = 0; r < 3; ++r) a.row(r) /= cfg_.kernel_hit_length_scale(r);
+    c.kernel_projection = a;
   }
   auto rebuilt = std::make_unique<learning::Crkr>(c);
   for (int k = 0; k < n; ++k)
@@ -273,9 +300,9 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
     // The teacher: the analytic player's plan for the predicted hitting-plane crossing.
     h = cfg_.teacher_fallback_seeds()
             ? planner_.plan(
-                  hit_t_s_, hit_p_, hit_v_, rest_, 1.0,
+                  hit_t_s_, hit_p_, hit_v_, rest_, cfg_.teacher_speed_scale(),
                   [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03)
-            : planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, 1.0);
+            : planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, cfg_.teacher_speed_scale());
     if (!h.ok) {
       refused_ = "teacher: " + h.reason;
       decided_ = false;  // not a demonstration; nothing is learned from this ball

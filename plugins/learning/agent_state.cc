@@ -56,6 +56,11 @@ proto::CrkrState toProto(const Crkr& crkr) {
         c.exploration_covariance;
     fill(cfg->mutable_exploration_covariance(), Eigen::Map<const Eigen::VectorXd>(e.data(), e.size()));
   }
+  if (c.kernel_projection.size() != 0) {
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> p =
+        c.kernel_projection;
+    fill(cfg->mutable_kernel_projection(), Eigen::Map<const Eigen::VectorXd>(p.data(), p.size()));
+  }
   if (c.prior_slope.size() != 0) {
     const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> b = c.prior_slope;
     fill(cfg->mutable_prior_slope(), Eigen::Map<const Eigen::VectorXd>(b.data(), b.size()));
@@ -97,6 +102,14 @@ Crkr crkrFromProto(const proto::CrkrState& state) {
           Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
               b.data(), od, sd);
       c.prior_state = toVector(cfg.prior_state());
+    }
+    if (cfg.kernel_projection_size() != 0) {
+      if (sd <= 0 || cfg.kernel_projection_size() % sd != 0)
+        throw std::invalid_argument("kernel_projection: expected a multiple of state_dim values");
+      const Eigen::VectorXd p = toVector(cfg.kernel_projection());
+      c.kernel_projection =
+          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              p.data(), p.size() / sd, sd);
     }
     Crkr crkr(c);
     for (const auto& s : state.sample())

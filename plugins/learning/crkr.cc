@@ -64,6 +64,14 @@ void CrkrConfig::validate() {
   if (!exploration_scale.allFinite() || (exploration_scale.array() < 0.0).any()) {
     throw std::invalid_argument("crkr.exploration_scale: expected finite values >= 0");
   }
+  if (kernel_projection.size() != 0) {
+    if (kernel_projection.cols() != state_dim) {
+      throw std::invalid_argument(
+          sizeMessage("crkr.kernel_projection (columns)", state_dim, kernel_projection.cols()));
+    }
+    if (!kernel_projection.allFinite())
+      throw std::invalid_argument("crkr.kernel_projection: expected finite values");
+  }
   if (exploration_covariance.size() != 0) {
     if (exploration_covariance.rows() != output_dim || exploration_covariance.cols() != output_dim) {
       throw std::invalid_argument("crkr.exploration_covariance: expected " +
@@ -85,6 +93,8 @@ void CrkrConfig::validate() {
 Crkr::Crkr(CrkrConfig config) : config_(std::move(config)) {
   config_.validate();
   inv_length2_ = config_.length_scale.array().square().inverse();
+  if (config_.kernel_projection.size() != 0)
+    metric_ = config_.kernel_projection.transpose() * config_.kernel_projection;
   if (config_.exploration_covariance.size() != 0) {
     const Eigen::LLT<Eigen::MatrixXd> llt(config_.exploration_covariance);
     explore_factor_ = llt.matrixL();
@@ -105,6 +115,10 @@ void Crkr::reserve(int capacity) {
 
 double Crkr::kernel(const Eigen::Ref<const Eigen::VectorXd>& a,
                     const Eigen::Ref<const Eigen::VectorXd>& b) const {
+  if (metric_.size() != 0) {
+    const Eigen::VectorXd d = a - b;
+    return std::exp(-0.5 * d.dot(metric_ * d));
+  }
   return std::exp(-0.5 * ((a - b).array().square() * inv_length2_.array()).sum());
 }
 

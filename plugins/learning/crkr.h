@@ -39,6 +39,9 @@ struct CrkrConfig {
   // output_dim × state_dim, prior_state size state_dim (both empty: the constant δ₀).
   Eigen::MatrixXd prior_slope;
   Eigen::VectorXd prior_state;
+  // A linear kernel metric: with it (r × state_dim), k(a, b) = exp(−½ |P (a − b)|²) and
+  // length_scale is not used (it must still be valid); empty: the diagonal metric 1/ℓ².
+  Eigen::MatrixXd kernel_projection;
   Eigen::VectorXd exploration_scale;  // e, size output_dim (empty: ones)
   // E, the shape of Σ(s) = σ²(s) E as a full output_dim × output_dim covariance (symmetric
   // positive definite); empty: E = diag(e²). With it, exploration_scale is not used.
@@ -99,6 +102,7 @@ class Crkr {
   CrkrConfig config_;
   Eigen::VectorXd inv_length2_;  // 1/ℓ²
   Eigen::MatrixXd explore_factor_;  // L of E = L Lᵀ (empty: diag(e))
+  Eigen::MatrixXd metric_;          // Pᵀ P (empty: diag(1/ℓ²))
   int n_ = 0;
   Eigen::MatrixXd states_;  // capacity × state_dim
   Eigen::MatrixXd deltas_;  // capacity × output_dim

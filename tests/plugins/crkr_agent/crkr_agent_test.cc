@@ -112,8 +112,31 @@ TEST(CrkrAgentConfig, ErrorsNameTheField) {
   expectConfigError("cost_distance_m: -0.1", "cost_distance_m");
   expectConfigError("estimate_topic: \"\"", "estimate_topic");
   expectConfigError("stroke { velocity_margin: 1.5 }", "stroke.velocity_margin = 1.5");
+  expectConfigError("exploration_demonstration_fraction: -0.5",
+                    "exploration_demonstration_fraction = -0.5");
+  expectConfigError("kernel_hit_length_scale: [0.3, 0.3]", "kernel_hit_length_scale (count) = 2");
+  expectConfigError("kernel_hit_length_scale: [0.3, 0, 0.1]", "kernel_hit_length_scale[1] = 0");
+  expectConfigError("kernel_hit_ridge: -1", "kernel_hit_ridge = -1");
+  expectConfigError("teacher_speed_scale: 0", "teacher_speed_scale = 0");
+  expectConfigError("prior_linear_ridge: inf", "prior_linear_ridge = inf");
   // Defaults are valid and fill the kernel's six length scales.
   EXPECT_EQ(validatedConfig(proto::CrkrAgentConfig()).kernel_length_scale_size(), 6);
+}
+
+// The two cost forms against their closed forms: u = max(d, floor) / scale; u² and exp(u²/2)
+// (the inverse of a Gaussian reward), the latter capped at exp(300).
+TEST(CrkrAgentCost, QuadraticAndInverseGaussianRewardForms) {
+  proto::CrkrAgentConfig c = validatedConfig(proto::CrkrAgentConfig());
+  c.set_cost_distance_m(0.05);
+  c.set_cost_floor_m(0.01);
+  EXPECT_DOUBLE_EQ(trialCost(c, 0.1), 4.0);
+  EXPECT_DOUBLE_EQ(trialCost(c, 0.001), 0.04);
+  c.set_cost_form(proto::CrkrAgentConfig::INVERSE_GAUSSIAN_REWARD);
+  EXPECT_DOUBLE_EQ(trialCost(c, 0.1), std::exp(2.0));
+  EXPECT_DOUBLE_EQ(trialCost(c, 0.05), std::exp(0.5));
+  EXPECT_DOUBLE_EQ(trialCost(c, 0.001), std::exp(0.02));
+  EXPECT_DOUBLE_EQ(trialCost(c, 100.0), std::exp(300.0));
+  EXPECT_TRUE(std::isfinite(trialCost(c, 1e6)));
 }
 
 TEST(CrkrAgentConfig, AScenarioWithABadConfigIsRejectedNamingTheField) {
@@ -219,13 +242,16 @@ TEST(CrkrAgentStudy, SameSeedSameDigest) {
 
 // Killed after the demonstrations and a few learning trials (the snapshot then holds the
 // rebuilt model and later samples), and killed inside the demonstrations (before the rebuild):
-// both resume to the uninterrupted digest and log.
-TEST(CrkrAgentStudy, ResumeFromACheckpointEqualsAnUninterruptedRun) {
-  const std::string full = testing::TempDir() + "/crkr_full";
+// both resume to the uninterrupted digest and log — with the default model, and with the
+// rebuilt model's optional parts (the demonstrations' exploration covariance, the affine prior,
+// the hit-point kernel metric, the Gaussian-reward cost, the single-branch slower teacher),
+// which the snapshot must carry.
+void expectResumeEqualsUninterrupted(const std::string& config, const std::string& tag) {
+  const std::string full = testing::TempDir() + "/crkr_full" + tag;
   std::filesystem::remove_all(full);
-  const P4Run whole = run(6, 6, 14, full);
+  const P4Run whole = run(6, 6, 14, full, 0, config);
   for (std::uint32_t stop : {3u, 11u}) {
-    const std::string cut = testing::TempDir() + "/crkr_cut" + std::to_string(stop);
+    const std::string cut = testing::TempDir() + "/crkr_cut" + tag + std::to_string(stop);
     std::filesystem::remove_all(cut);
     StudyOptions o;
     o.seed = 6;
@@ -233,7 +259,7 @@ TEST(CrkrAgentStudy, ResumeFromACheckpointEqualsAnUninterruptedRun) {
     o.stop_after = stop;
     o.checkpoint_interval_s = 0.0;
     const StudyResult partial =
-        runStudy(loadScenarioText(scenarioText(6, 14), "p4.pbtxt", app::validationEnv()),
+        runStudy(loadScenarioText(scenarioText(6, 14, config), "p4.pbtxt", app::validationEnv()),
                  app::simulationBuilder(), o);
     EXPECT_FALSE(partial.completed);
     const StudyResult resumed =
@@ -242,6 +268,23 @@ TEST(CrkrAgentStudy, ResumeFromACheckpointEqualsAnUninterruptedRun) {
     EXPECT_EQ(resumed.digest_hex, whole.result.digest_hex) << "stop " << stop;
     EXPECT_TRUE(slurp(cut + "/log.ttlog") == slurp(full + "/log.ttlog")) << "stop " << stop;
   }
+}
+
+TEST(CrkrAgentStudy, ResumeFromACheckpointEqualsAnUninterruptedRun) {
+  expectResumeEqualsUninterrupted("", "default");
+}
+
+TEST(CrkrAgentStudy, ResumeWithTheRebuiltModelsOptionalParts) {
+  expectResumeEqualsUninterrupted(
+      "teacher_fallback_seeds: false teacher_speed_scale: 0.5 "
+      "exploration_demonstration_fraction: 0.5 prior_linear_ridge: 0.01 "
+      "kernel_hit_length_scale: [0.3, 0.3, 0.08] cost_form: INVERSE_GAUSSIAN_REWARD",
+      "options");
+  // And the options change the run (they are not ignored).
+  const P4Run a = run(6, 6, 14), b = run(6, 6, 14, "", 0,
+                                         "exploration_demonstration_fraction: 0.5 "
+                                         "kernel_hit_length_scale: [0.3, 0.3, 0.08]");
+  EXPECT_NE(a.result.digest_hex, b.result.digest_hex);
 }
 
 }  // namespace

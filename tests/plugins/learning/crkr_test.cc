@@ -226,6 +226,29 @@ TEST(Crkr, AffinePriorMeanIsFollowedAwayFromData) {
   EXPECT_LT((mean - prior(inside) - r).norm(), 0.5 * r.norm());
 }
 
+// The linear kernel metric: P = diag(1/ℓ) is the diagonal kernel (same model, bit for bit up to
+// rounding), and a rank-deficient P makes states that differ only in P's null space identical.
+TEST(Crkr, KernelProjectionGeneralisesTheDiagonalMetric) {
+  CrkrConfig diag = config(3, 2, 0.3, 0.5);
+  diag.length_scale = Eigen::Vector3d(0.5, 0.8, 1.3);
+  CrkrConfig proj = diag;
+  proj.kernel_projection = diag.length_scale.cwiseInverse().asDiagonal();
+  const Crkr a = trained(diag, 30, 15, false), b = trained(proj, 30, 15, false);
+  RngStream rng(16, "crkr", "probe", 0);
+  Eigen::VectorXd ma(2), mb(2);
+  for (int p = 0; p < 10; ++p) {
+    const Eigen::VectorXd s = uniformVector(rng, 3, -1.0, 1.0);
+    EXPECT_NEAR(a.predict(s, ma), b.predict(s, mb), 1e-12);
+    EXPECT_LT((ma - mb).cwiseAbs().maxCoeff(), 1e-10);
+  }
+  CrkrConfig low = config(3, 1, 0.3, 1.0);
+  low.kernel_projection = Eigen::RowVector3d(1.0, -1.0, 0.0) / 0.4;  // depends on s0 − s1 only
+  const Crkr c(low);
+  const Eigen::Vector3d s0(0.2, 0.1, 0.0), same(0.5, 0.4, 7.0), other(0.2, 0.5, 0.0);
+  EXPECT_DOUBLE_EQ(c.kernel(s0, same), 1.0);
+  EXPECT_NEAR(c.kernel(s0, other), std::exp(-0.5 * 1.0), 1e-15);
+}
+
 // The snapshot carries the full exploration shape and the affine prior: the restored model
 // predicts and draws bit for bit like the original.
 TEST(Crkr, SnapshotKeepsExplorationCovarianceAndAffinePrior) {
@@ -236,10 +259,13 @@ TEST(Crkr, SnapshotKeepsExplorationCovarianceAndAffinePrior) {
   c.prior_state = Eigen::Vector2d(0.1, -0.2);
   c.exploration_covariance = Eigen::Matrix3d::Identity() * 0.01;
   c.exploration_covariance(0, 2) = c.exploration_covariance(2, 0) = 0.004;
+  c.kernel_projection.resize(1, 2);
+  c.kernel_projection << 1.5, -0.7;
   const Crkr a = trained(c, 20, 13, false);
   const Crkr b = crkrFromProto(toProto(a));
   EXPECT_EQ(b.config().exploration_covariance, c.exploration_covariance);
   EXPECT_EQ(b.config().prior_slope, c.prior_slope);
+  EXPECT_EQ(b.config().kernel_projection, c.kernel_projection);
   EXPECT_EQ(b.factor(), a.factor());
   RngStream r1(14, "crkr", "explore", 0), r2(14, "crkr", "explore", 0);
   Eigen::VectorXd d1(3), d2(3);
