@@ -1,7 +1,9 @@
 // The CrKR agent "crkr_player" (IJRR 2013 §3.2, Appendix C) on the simulated arm: its flight
 // helpers against the closed-form ballistic flight, its config errors, and short seeded P4 runs
-// (scenarios/paper/p4_crkr.pbtxt with fewer trials): learning raises the hit rate, the same seed
-// gives the same digest, and a study stopped mid-way resumes to the uninterrupted digest.
+// (scenarios/paper/p4_crkr.pbtxt with fewer trials): the bookkeeping of every trial (the hit rate
+// does not rise on the arm: see plugins/crkr_agent/README.md), the same seed gives the same
+// digest, and a study stopped mid-way resumes to the uninterrupted digest, also with the
+// rebuilt model's optional parts. CrKR learning from costs alone: crkr_supervisor_test.cc.
 #include "plugins/crkr_agent/crkr_agent.h"
 
 #include <google/protobuf/text_format.h>
