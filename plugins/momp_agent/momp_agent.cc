@@ -11,6 +11,7 @@
 #include "engine/sha256.h"
 #include "learning.pb.h"
 #include "models/arm/arm_params.h"
+#include "models/arm/trajectory.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/learning/agent_state.h"
 #include "plugins/player/court.h"
@@ -56,6 +57,7 @@ tl::MompConfig mompConfig(const proto::MompAgentConfig& c, tl::MompMode mode) {
   m.gating.prune_decay = c.prune_decay();
   m.gating.prune_min_observations = c.prune_min_observations();
   m.gating.bias_feature = c.bias_feature();
+  m.gating.fixed_locality = c.fixed_locality();
   return m;
 }
 
@@ -117,6 +119,19 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
   const std::string who = "plugin " + this->name() + ": config: ";
   const tl::MompMode mode = parseMode(who + "mode", cfg_.mode());
   for (const auto& pm : cfg_.phase_mode()) parseMode(who + "phase_mode[" + pm.phase() + "]", pm.mode());
+  if (!(cfg_.finish_delay_s() >= 0.0 && cfg_.finish_delay_s() < 1.0)) {
+    throw std::invalid_argument(who + "finish_delay_s = " + std::to_string(cfg_.finish_delay_s()) +
+                                ": expected a time in [0, 1) s after the hit");
+  }
+  if (!(cfg_.finish_deceleration() > 0.0 && cfg_.finish_deceleration() <= 1.0)) {
+    throw std::invalid_argument(who + "finish_deceleration = " +
+                                std::to_string(cfg_.finish_deceleration()) +
+                                ": expected a fraction of the acceleration limits in (0, 1]");
+  }
+  if (!std::isfinite(cfg_.refusal_reward())) {
+    throw std::invalid_argument(who + "refusal_reward = " + std::to_string(cfg_.refusal_reward()) +
+                                ": expected a finite reward");
+  }
   for (int i = 0; i < library_.size(); ++i) {
     const std::string& src = library_.source[static_cast<std::size_t>(i)];
     const auto at = src.rfind(" trial=");
@@ -188,7 +203,7 @@ learning::MompMode MompAgent::phaseMode(const std::string& phase) const {
 }
 
 bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
-                      std::string* why) const {
+                      std::string* why, double* at_s) const {
   const auto when = [t_hit_s](double t) {
     return " at " + std::to_string(t - t_hit_s) + " s from the hit";
   };
@@ -199,11 +214,13 @@ bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
     if (k.t_s < from_s) continue;
     for (int i = 0; i < 7; ++i) {
       if (k.q[i] < q_min_[i] || k.q[i] > q_max_[i]) {
+        if (at_s != nullptr) *at_s = k.t_s;
         *why = "stroke leaves the limits of joint " + std::to_string(i + 1) + " (" +
                std::to_string(k.q[i]) + " rad)" + when(k.t_s);
         return false;
       }
       if (std::abs(k.qd[i]) > vmax * qd_max_[i]) {
+        if (at_s != nullptr) *at_s = k.t_s;
         *why = "stroke exceeds the velocity limit of joint " + std::to_string(i + 1) + " (" +
                std::to_string(k.qd[i]) + " rad/s)" + when(k.t_s);
         return false;
@@ -213,12 +230,59 @@ bool MompAgent::check(const SampledTrajectory& s, double t_hit_s, double from_s,
       next_table_t = k.t_s + 0.01 - 1e-9;
       const double d = tableDistance(k.q);
       if (d < clearance_m_) {
+        if (at_s != nullptr) *at_s = k.t_s;
         *why = "stroke brings a link within " + std::to_string(d) + " m of the table" + when(k.t_s);
         return false;
       }
     }
   }
   return true;
+}
+
+std::shared_ptr<const SampledTrajectory> MompAgent::checked(
+    std::shared_ptr<const SampledTrajectory> traj, double t_hit_s, double from_s,
+    std::string* why) {
+  double at = 0.0;
+  if (check(*traj, t_hit_s, from_s, why, &at)) return traj;
+  if (!cfg_.finish_at_rest() || at <= t_hit_s) return nullptr;
+  // The paper's robot stops a movement that comes too close to the table (§3.1); after the hit
+  // that costs nothing, so the stroke is not refused for it: it follows its follow-through for
+  // finish_delay_s past the hit (the racket keeps its hitting velocity through the contact),
+  // then brakes to a stop, every joint at a constant deceleration within finish_deceleration of
+  // its limit and all stopping together, and holds there (the trial ends with the ball's flight;
+  // the next stroke starts from wherever the arm is).
+  const double cut_s = t_hit_s + cfg_.finish_delay_s();
+  if (at <= cut_s) return nullptr;
+  const auto& in = traj->samples();
+  std::vector<SampledTrajectory::Sample> out;
+  for (const auto& k : in) {
+    if (k.t_s > cut_s) break;
+    out.push_back(k);
+  }
+  if (out.size() < 2) return nullptr;
+  const SampledTrajectory::Sample from = out.back();
+  double tb = period_s_;
+  for (int i = 0; i < 7; ++i) {
+    const double a = cfg_.finish_deceleration() * arm::wam7wParams().joint(i).acceleration_max_radps2();
+    tb = std::max(tb, std::abs(from.qd[i]) / a);
+  }
+  for (double t = from.t_s + period_s_;; t += period_s_) {
+    const double tau = std::min(t - from.t_s, tb);
+    SampledTrajectory::Sample k{from.t_s + tau, {}, {}, {}};
+    k.q = from.q + from.qd * (tau - tau * tau / (2.0 * tb));
+    k.qd = from.qd * (1.0 - tau / tb);
+    k.qdd = tau < tb ? Vector7d(-from.qd / tb) : Vector7d::Zero();
+    out.push_back(k);
+    if (tau >= tb) break;
+  }
+  auto finished = std::make_shared<const SampledTrajectory>(std::move(out));
+  const std::string first = *why;
+  if (!check(*finished, t_hit_s, from_s, why)) {
+    *why = first + "; braking after the hit instead: " + *why;
+    return nullptr;
+  }
+  ++finishes_;
+  return finished;
 }
 
 void MompAgent::declare(Wiring& wiring) {
@@ -250,6 +314,8 @@ void MompAgent::onTrialStart(EngineContext& ctx) {
   plan_ = player::HitPlan{};
   executed_ = selected_ = false;
   refused_.clear();
+  last_refusal_.clear();
+  attempts_ = refusal_updates_ = finishes_ = 0;
   replans_ = 0;
   last_replan_s_ = 0.0;
   await_timer_ = 0;
@@ -291,7 +357,8 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       return;
     }
     std::string why;
-    if (!check(*traj, h.t_hit_s, t0, &why) || !arm_.commandTrajectory(traj, h.t_hit_s)) return;
+    traj = checked(std::move(traj), h.t_hit_s, t0, &why);
+    if (!traj || !arm_.commandTrajectory(traj, h.t_hit_s)) return;
     stroke_ = std::move(next);
     trajectory_ = std::move(traj);
     plan_ = h;
@@ -304,23 +371,53 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       t_hit, p, v, rest_, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
       clearance_m_ + 0.03);
   if (!h.ok) {
-    if (!selected_) refused_ = h.reason;
+    if (!selected_) refuse(h.reason);
     return;
   }
   const Eigen::VectorXd x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
-  Eigen::VectorXd c;
   if (single_ && single_index_ < 0) {
-    refused_ = "no stroke was demonstrated on this ball (single.replay_own)";
+    refuse("no stroke was demonstrated on this ball (single.replay_own)");
     return;
   }
-  if (single_) {
-    c = Eigen::VectorXd::Zero(library_.size());
-    c(single_index_) = 1.0;
-  } else {
-    c = stage_[kHit]->select(x);
+  tl::MompPolicy& gate = *stage_[kHit];
+  const bool learn_refusals =
+      !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained;
+  for (;;) {
+    Eigen::VectorXd c;
+    if (single_) {
+      c = Eigen::VectorXd::Zero(library_.size());
+      c(single_index_) = 1.0;
+    } else {
+      c = gate.select(x);
+    }
+    selected_ = true;
+    // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture Σ c_i h_i
+    // (ik_seed MIXTURE), so that the stroke stays near the convex combination of its
+    // demonstrations; the supervisory level's own solution if that one does not converge.
+    player::HitPlan hm = h;
+    if (cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
+      Vector7d seed = Vector7d::Zero();
+      for (int i = 0; i < library_.size(); ++i) {
+        if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
+      }
+      const player::HitPlan hs = planner_.plan(
+          t_hit, p, v, seed, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
+          clearance_m_ + 0.03);
+      if (hs.ok) hm = hs;
+    }
+    plan_ = hm;
+    if (tryStroke(hm, c, t0)) break;
+    // Refused: learn it now as the miss it would be and choose again (refusal_updates).
+    if (!learn_refusals || refusal_updates_ >= static_cast<int>(cfg_.refusal_updates())) return;
+    learnNow(cfg_.refusal_reward());
+    ++refusal_updates_;
   }
-  selected_ = true;
-  plan_ = h;
+  executed_ = true;
+  last_replan_s_ = now;
+  refused_.clear();
+}
+
+bool MompAgent::tryStroke(const player::HitPlan& h, const Eigen::VectorXd& c, double t0) {
   const arm::ArmState s = arm_.state();
   std::array<const tl::MompPolicy*, kStages> policies{};
   for (int k = 0; k < kStages; ++k) policies[static_cast<std::size_t>(k)] = stage_[static_cast<std::size_t>(k)].get();
@@ -331,24 +428,34 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
                        {h.t_hit_s, h.q_hit, h.qd_hit}, rest_,
                        q_min_ + Vector7d::Constant(margin), q_max_ - Vector7d::Constant(margin),
                        period_s_);
-    auto traj = stroke.rollOut();
-    if (!check(*traj, h.t_hit_s, t0, &why)) {
-      refused_ = why;
-      return;
+    auto traj = checked(stroke.rollOut(), h.t_hit_s, t0, &why);
+    if (!traj) {
+      refuse(why);
+      return false;
     }
     if (!arm_.commandTrajectory(traj, h.t_hit_s)) {
-      refused_ = "the arm rejected the hitting configuration";
-      return;
+      refuse("the arm rejected the hitting configuration");
+      return false;
     }
     stroke_.emplace(std::move(stroke));
     trajectory_ = std::move(traj);
   } catch (const std::exception& e) {
-    refused_ = e.what();
-    return;
+    refuse(e.what());
+    return false;
   }
-  executed_ = true;
-  last_replan_s_ = now;
-  refused_.clear();
+  return true;
+}
+
+void MompAgent::learnNow(double reward) {
+  tl::MompPolicy& gate = *stage_[kHit];
+  const std::vector<bool> before = gate.gating().prunedFlags();
+  gate.learn(reward);
+  const std::vector<bool>& after = gate.gating().prunedFlags();
+  for (int i = 0; i < gate.size(); ++i) {
+    if (after[static_cast<std::size_t>(i)] && !before[static_cast<std::size_t>(i)]) {
+      rec_.add_pruned_now(static_cast<unsigned>(i));
+    }
+  }
 }
 
 void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
@@ -357,7 +464,11 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   rec_.set_mode(single_ ? "single" : tl::mompModeName(gate.mode()));
   rec_.set_library_size(static_cast<unsigned>(L));
   rec_.set_executed(executed_);
-  if (!executed_ && !refused_.empty()) rec_.set_refused(refused_);
+  if (!executed_ && !refused_.empty()) {
+    rec_.set_refused(attempts_ > 1 ? refused_ + " (first of " + std::to_string(attempts_) +
+                                         " attempts; the last: " + last_refusal_ + ")"
+                                   : refused_);
+  }
   double pruned_total = 0.0;
   if (selected_) {
     for (int k = 0; k < 3; ++k) rec_.add_hit_position_m(plan_.p_ball_W[k]);
@@ -382,19 +493,15 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
     rec_.set_mixed(static_cast<unsigned>(mixed));
     rec_.set_effective_mixed(1.0 / c.squaredNorm());
     rec_.set_dominant(static_cast<unsigned>(order.front()));
-    const bool learn = !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained;
+    // The last selection, unless it was a refusal the gate has already learned from.
+    const bool learn = !single_ && ctx.learning() && gate.mode() != tl::MompMode::kUntrained &&
+                       gate.pending();
     if (learn) {
-      const std::vector<bool> before = gate.gating().prunedFlags();
-      gate.learn(record.reward());
-      const std::vector<bool>& after = gate.gating().prunedFlags();
-      for (int i = 0; i < L; ++i) {
-        if (after[static_cast<std::size_t>(i)] && !before[static_cast<std::size_t>(i)]) {
-          rec_.add_pruned_now(static_cast<unsigned>(i));
-        }
-      }
+      learnNow(record.reward());
       rec_.set_reward(record.reward());
     }
-    rec_.set_learned(learn);
+    rec_.set_learned(learn || refusal_updates_ > 0);
+    if (refusal_updates_ > 0) rec_.set_refusal_updates(static_cast<unsigned>(refusal_updates_));
     ctx.reportMetric("primitive", static_cast<double>(order.front()));
     ctx.reportMetric("mixed", static_cast<double>(mixed));
     ctx.reportMetric("effective_mixed", 1.0 / c.squaredNorm());
@@ -431,6 +538,8 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   ctx.reportMetric("executed", executed_ ? 1.0 : 0.0);
   ctx.reportMetric("refused", !executed_ && selected_ ? 1.0 : 0.0);
   ctx.reportMetric("replans", replans_);
+  ctx.reportMetric("refusal_updates", refusal_updates_);
+  ctx.reportMetric("finished_at_rest", finishes_ > 0 ? 1.0 : 0.0);
   ctx.reportMetric("active", active);
   ctx.reportMetric("pruned", pruned_total);
   *record.mutable_agent() = rec_;

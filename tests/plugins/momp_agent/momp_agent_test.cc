@@ -355,6 +355,74 @@ TEST(MompAgent, SameSeedSameDigestAndLearningChangesTheGate) {
   EXPECT_TRUE(differs) << "learning left every later mixture as the untrained gate had it";
 }
 
+// refusal_updates: in a learning phase a refused stroke is learned at once as a miss and the
+// gate chooses again; never more than refusal_updates times a trial, never outside learning.
+TEST(MompAgent, LearnsRefusedStrokesAtOnceOnlyWhileLearning) {
+  const AgentRun a = runAgent(agentScenario(8, 24, " refusal_updates: 3"), 5);
+  int refusal_trials = 0;
+  for (const auto& t : a.records) {
+    const proto::AgentTrialRecord& r = t.agent();
+    const double n = metric(t, "momp.refusal_updates");
+    EXPECT_EQ(n, r.refusal_updates());
+    EXPECT_LE(r.refusal_updates(), 3u);
+    if (t.phase() != "train") {
+      EXPECT_EQ(r.refusal_updates(), 0u) << "trial " << t.index() << " does not learn";
+      continue;
+    }
+    if (r.refusal_updates() == 0) continue;
+    ++refusal_trials;
+    EXPECT_TRUE(r.learned());
+    // Refused strokes were tried before: the record's reason is the first attempt's.
+    if (!r.executed()) {
+      EXPECT_FALSE(r.refused().empty());
+    }
+  }
+  // Measured with this seed: refusals in a few of the 24 learning trials.
+  EXPECT_GE(refusal_trials, 1);
+  const AgentRun off = runAgent(agentScenario(8, 24, " refusal_updates: 0"), 5);
+  for (const auto& t : off.records) EXPECT_EQ(t.agent().refusal_updates(), 0u);
+  // The untrained phase is identical with and without it: nothing learned there.
+  for (std::size_t k = 0; k < 8; ++k) {
+    EXPECT_EQ(a.records[k].digest(), off.records[k].digest()) << "trial " << k;
+  }
+}
+
+// finish_at_rest: a stroke whose only fault is after the hit brakes to a stop instead of being
+// refused. Such strokes still return the ball, and with the option off they are refused.
+TEST(MompAgent, StrokesFaultyOnlyAfterTheHitBrakeInsteadOfBeingRefused) {
+  const AgentRun on = runAgent(agentScenario(40, 0), 11);
+  const AgentRun off = runAgent(agentScenario(40, 0, " finish_at_rest: false"), 11);
+  int braked = 0, braked_returned = 0, executed_on = 0, executed_off = 0;
+  for (std::size_t k = 0; k < on.records.size(); ++k) {
+    const auto& t = on.records[k];
+    executed_on += t.agent().executed() ? 1 : 0;
+    executed_off += off.records[k].agent().executed() ? 1 : 0;
+    if (metric(t, "momp.finished_at_rest") != 1.0) continue;
+    ++braked;
+    braked_returned += t.outcome() == proto::RETURNED_ON ? 1 : 0;
+    EXPECT_EQ(metric(t, "arm.stops"), 0.0) << "trial " << k << ": the arm's own guard stopped it";
+  }
+  // Measured with this seed: some strokes need the brake, and they return their balls.
+  EXPECT_GE(braked, 1);
+  EXPECT_GE(braked_returned, braked - 1);
+  EXPECT_GT(executed_on, executed_off);
+}
+
+// ik_seed: MIXTURE and PLANNER choose among the same hitting postures' IK solutions; both meet
+// the ball (a stroke the checks pass returns it), and they differ in which solution they take.
+TEST(MompAgent, MixtureSeededIkReturnsBallsAsThePlannersDoes) {
+  const AgentRun m = runAgent(agentScenario(16, 0), 3);
+  const AgentRun p = runAgent(agentScenario(16, 0, " ik_seed: PLANNER"), 3);
+  int executed = 0, returned = 0;
+  for (const auto& t : m.records) {
+    executed += t.agent().executed() ? 1 : 0;
+    returned += t.agent().executed() && t.outcome() == proto::RETURNED_ON ? 1 : 0;
+  }
+  EXPECT_GE(executed, 10);
+  EXPECT_GE(returned, executed - 2);
+  EXPECT_NE(m.result.digest_hex, p.result.digest_hex);
+}
+
 TEST(MompAgent, ResumedStudyEndsWithTheSameDigest) {
   const std::string text = agentScenario(3, 9);
   const AgentRun whole = runAgent(text, 4);
@@ -437,6 +505,8 @@ TEST(MompAgent, BadConfigIsNamed) {
   EXPECT_NE(bad(" mode: 'sometimes'").find("mode"), std::string::npos) << bad(" mode: 'sometimes'");
   EXPECT_NE(bad(" single { primitives: 100000 }").find("single.primitives = 100000"),
             std::string::npos);
+  EXPECT_NE(bad(" finish_deceleration: 1.5").find("finish_deceleration = 1.5"), std::string::npos);
+  EXPECT_NE(bad(" finish_delay_s: -1").find("finish_delay_s = -1"), std::string::npos);
   const std::string missing = [] {
     try {
       runAgent(std::string(R"(schema_version: 1
