@@ -13,18 +13,12 @@
 #include "plugins/kinematics/wam_kinematics.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 
+#include "tests/models/arm/random_q.h"
+
 namespace ttsim::arm {
 namespace {
 
-Vector7d randomQ(std::mt19937_64& rng) {
-  const auto& p = wam7wParams();
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Vector7d q;
-  for (int i = 0; i < kDof; ++i) {
-    q[i] = p.joint(i).q_min_rad() + (p.joint(i).q_max_rad() - p.joint(i).q_min_rad()) * u(rng);
-  }
-  return q;
-}
+using testing::randomQ;
 
 Vector7d restQ() {
   Vector7d q;
