@@ -10,19 +10,6 @@
 namespace ttsim::kinematics {
 namespace {
 
-// X_{i-1,i} = Rz(theta) Tz(d) Tx(a) Rx(alpha), written out.
-Eigen::Isometry3d dhTransform(const DhLink& l, double q) {
-  const double th = q + l.theta_offset_rad;
-  const double ct = std::cos(th), st = std::sin(th);
-  const double ca = std::cos(l.alpha_rad), sa = std::sin(l.alpha_rad);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() << ct, -st * ca, st * sa,  //
-      st, ct * ca, -ct * sa,            //
-      0.0, sa, ca;
-  X.translation() << l.a_m * ct, l.a_m * st, l.d_m;
-  return X;
-}
-
 void requireFinite(double v, const char* what) {
   if (!std::isfinite(v)) {
     throw std::invalid_argument(std::string("WamKinematics: ") + what + " is not finite");
@@ -65,35 +52,64 @@ WamKinematics::WamKinematics(const WamKinematicParams& params) : params_(params)
   R_7R_.col(0) = x;
   R_7R_.col(2) = params.n_7R;
   R_7R_.col(1) = params.n_7R.cross(x);
+  for (int i = 0; i < kDof; ++i) {
+    cos_alpha_[i] = std::cos(params.dh[i].alpha_rad);
+    sin_alpha_[i] = std::sin(params.dh[i].alpha_rad);
+  }
+}
+
+// The chain frames 0..7 as rotations and origins. Column form of R_i = R_{i-1} Rz(θ) Rx(α):
+// with c0, c1, c2 the columns of R_{i-1} and w = −sθ c0 + cθ c1,
+//   R_i = [cθ c0 + sθ c1,  cα w + sα c2,  −sα w + cα c2],  o_i = o_{i-1} + a x_i + d c2.
+void WamKinematics::chain(const Eigen::Ref<const Vector7d>& q, Chain& c) const {
+  c.R[0] = params_.X_W0.linear();
+  c.o[0] = params_.X_W0.translation();
+  for (int i = 0; i < kDof; ++i) {
+    const double th = q[i] + params_.dh[i].theta_offset_rad;
+    const double ct = std::cos(th), st = std::sin(th);
+    const double ca = cos_alpha_[i], sa = sin_alpha_[i];
+    const Eigen::Matrix3d& P = c.R[i];
+    Eigen::Matrix3d& R = c.R[i + 1];
+    const Eigen::Vector3d w = -st * P.col(0) + ct * P.col(1);
+    R.col(0) = ct * P.col(0) + st * P.col(1);
+    R.col(1) = ca * w + sa * P.col(2);
+    R.col(2) = ca * P.col(2) - sa * w;
+    c.o[i + 1] = c.o[i] + params_.dh[i].a_m * R.col(0) + params_.dh[i].d_m * P.col(2);
+  }
+  c.R_WR = c.R[kDof] * R_7R_;
+  c.p_WR = c.o[kDof] + c.R[kDof] * params_.p_7R_m;
 }
 
 void WamKinematics::frames(const Eigen::Ref<const Vector7d>& q,
                            std::array<Eigen::Isometry3d, 8>& X_W) const {
-  X_W[0] = params_.X_W0;
-  for (int i = 0; i < kDof; ++i) X_W[i + 1] = X_W[i] * dhTransform(params_.dh[i], q[i]);
+  Chain c;
+  chain(q, c);
+  for (int i = 0; i <= kDof; ++i) {
+    X_W[i].setIdentity();
+    X_W[i].linear() = c.R[i];
+    X_W[i].translation() = c.o[i];
+  }
 }
 
 Eigen::Isometry3d WamKinematics::racketPose(const Eigen::Ref<const Vector7d>& q) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  frames(q, X);
-  Eigen::Isometry3d X_WR;
-  X_WR.linear() = X[7].linear() * R_7R_;
-  X_WR.translation() = X[7] * params_.p_7R_m;
-  X_WR.makeAffine();
+  Chain c;
+  chain(q, c);
+  Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();
+  X_WR.linear() = c.R_WR;
+  X_WR.translation() = c.p_WR;
   return X_WR;
 }
 
 void WamKinematics::racketJacobian(const Eigen::Ref<const Vector7d>& q, Eigen::Isometry3d& X_WR,
                                    Matrix67d& J) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  frames(q, X);
-  X_WR.linear() = X[7].linear() * R_7R_;
-  X_WR.translation() = X[7] * params_.p_7R_m;
-  X_WR.makeAffine();
-  const Eigen::Vector3d p = X_WR.translation();
+  Chain c;
+  chain(q, c);
+  X_WR.setIdentity();
+  X_WR.linear() = c.R_WR;
+  X_WR.translation() = c.p_WR;
   for (int i = 0; i < kDof; ++i) {
-    const Eigen::Vector3d z = X[i].linear().col(2);
-    J.col(i).head<3>() = z.cross(p - X[i].translation());
+    const Eigen::Vector3d z = c.R[i].col(2);
+    J.col(i).head<3>() = z.cross(c.p_WR - c.o[i]);
     J.col(i).tail<3>() = z;
   }
 }
@@ -117,14 +133,14 @@ bool WamKinematics::runDls(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_
                            int& iterations, double& e_p, double& e_a) const {
   using Matrix57d = Eigen::Matrix<double, 5, kDof>;
   using Matrix5d = Eigen::Matrix<double, 5, 5>;
+  using Vector5d = Eigen::Matrix<double, 5, 1>;
   const Vector7d lo = params_.q_min_rad.array() + o.limit_margin_rad;
   const Vector7d hi = params_.q_max_rad.array() - o.limit_margin_rad;
-  Eigen::Isometry3d X;
-  Matrix67d J6;
+  Chain c;
   for (int it = 0;; ++it) {
-    racketJacobian(q, X, J6);
-    const Eigen::Vector3d p = X.translation();
-    const Eigen::Vector3d n = X.linear().col(2);
+    chain(q, c);  // the one forward-kinematics pass of this iteration
+    const Eigen::Vector3d& p = c.p_WR;
+    const Eigen::Vector3d n = c.R_WR.col(2);
     const Eigen::Vector3d dp = p_t - p;
     const Eigen::Vector3d axis = n.cross(n_t);
     const double s = axis.norm();
@@ -135,32 +151,39 @@ bool WamKinematics::runDls(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_
     if (it >= o.max_iterations) return false;
     ++iterations;
     // Rotation error as an angle-axis vector ⟂ n; basis u1, u2 of the plane ⟂ n.
-    Eigen::Vector3d u1 = X.linear().col(0), u2 = X.linear().col(1);
+    const Eigen::Vector3d u1 = c.R_WR.col(0), u2 = c.R_WR.col(1);
     Eigen::Vector3d w_err = Eigen::Vector3d::Zero();
     if (s > 1e-15) {
       w_err = axis * (angle / s);
     } else if (n.dot(n_t) < 0.0) {
       w_err = u1 * M_PI;  // antiparallel: turn about any axis ⟂ n
     }
+    // The 5-row task Jacobian straight from the frames: J_i = [z_{i-1} × (p − o_{i-1});
+    // u1·z_{i-1}; u2·z_{i-1}].
     Matrix57d J;
-    J.topRows<3>() = J6.topRows<3>();
-    J.row(3) = u1.transpose() * J6.bottomRows<3>();
-    J.row(4) = u2.transpose() * J6.bottomRows<3>();
-    Eigen::Matrix<double, 5, 1> e;
+    for (int i = 0; i < kDof; ++i) {
+      const Eigen::Vector3d z = c.R[i].col(2);
+      J.col(i).head<3>() = z.cross(p - c.o[i]);
+      J(3, i) = u1.dot(z);
+      J(4, i) = u2.dot(z);
+    }
+    Vector5d e;
     e.head<3>() = dp;
     e[3] = u1.dot(w_err);
     e[4] = u2.dot(w_err);
-    Matrix5d A = J * J.transpose();
+    Matrix5d A;
+    A.noalias() = J * J.transpose();
     A.diagonal().array() += o.damping * o.damping;
-    const Eigen::LDLT<Matrix5d> ldlt(A);
-    const Eigen::Matrix<double, kDof, 5> Jpinv = J.transpose() * ldlt.solve(Matrix5d::Identity());
-    Vector7d dq = Jpinv * e;
     // The damped projector (I − J⁺J) is not an exact null-space projector: the posture pull
     // leaks into the task by ~λ²/(σ²+λ²). Fading it with the task error removes that bias,
     // so the iteration converges to the target instead of to a compromise.
     const double fade = std::min(1.0, e.norm() / o.posture_fade_error);
     const Vector7d z = (o.posture_gain * fade) * (posture - q);
-    dq += z - Jpinv * (J * z);
+    // J⁺e + (I − J⁺J) z = z + Jᵀ (J Jᵀ + λ²I)⁻¹ (e − J z): one Cholesky solve of a
+    // 5-vector (J Jᵀ + λ²I is symmetric positive definite for λ > 0), no inverse.
+    const Eigen::LLT<Matrix5d, Eigen::Lower> llt(A);
+    const Vector5d y = llt.solve(e - J * z);
+    Vector7d dq = z + J.transpose() * y;
     const double m = dq.cwiseAbs().maxCoeff();
     if (m > o.max_step_rad) dq *= o.max_step_rad / m;
     q = (q + dq).cwiseMax(lo).cwiseMin(hi);

@@ -119,8 +119,18 @@ class WamKinematics {
               const IkOptions& o, Vector7d& q, int& iterations, double& e_p,
               double& e_a) const;
 
+  // Frames 0..7 in W (rotation R[i], origin o[i]) and the racket frame, from one pass.
+  struct Chain {
+    std::array<Eigen::Matrix3d, 8> R;
+    std::array<Eigen::Vector3d, 8> o;
+    Eigen::Matrix3d R_WR;
+    Eigen::Vector3d p_WR;
+  };
+  void chain(const Eigen::Ref<const Vector7d>& q_rad, Chain& c) const;
+
   WamKinematicParams params_;
   Eigen::Matrix3d R_7R_;  // racket frame in the flange frame
+  std::array<double, kDof> cos_alpha_{}, sin_alpha_{};  // of each link's twist
 };
 
 }  // namespace ttsim::kinematics
