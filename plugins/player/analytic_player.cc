@@ -174,6 +174,11 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     if (!h.ok) {
       why = h.reason;
       if (attempt == 0 && h.reason.find("unreachable") == std::string::npos) break;
+      // Attempt 0 (with the clearance) has solved the IK from every seed the later attempts
+      // use (the rest posture with joint 1 or 3 turned ±0.5 rad, the same target and
+      // options) and from all their restarts: if none converged (HitPlanner::plan's "IK
+      // residual" reason), none of them can.
+      if (attempt == 0 && h.reason.rfind("unreachable: IK residual", 0) == 0) break;
       continue;
     }
     for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {

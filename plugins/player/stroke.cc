@@ -70,11 +70,19 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
   kinematics::IkResult ik = kin_.solveIk(h.p_racket_W, h.racket.n_W, q_seed, o, h.q_hit);
   if (clearance && (!ik.converged || clearance(h.q_hit) < wanted_m)) {
     double best = ik.converged ? clearance(h.q_hit) : -std::numeric_limits<double>::infinity();
+    // The IK's restarts after its seed (the posture, the middle of the limits, the fixed
+    // sequence) do not depend on the seed, and the posture and target are the same for every
+    // call here. If the first call got past its seed, those restarts were tried already: each
+    // failed, or the first to converge gave q_hit itself, whose clearance cannot beat `best`.
+    // So the further seeds need only their own start: the result is the same, bit for bit.
+    kinematics::IkOptions o_seed_only = o;
+    if (ik.starts > 1) o_seed_only.restarts = 0;
     for (int j : {0, 2}) {
       for (double turn : {-0.5, 0.5}) {
         Vector7d seed = rest_, q;
         seed[j] += turn;
-        const kinematics::IkResult r = kin_.solveIk(h.p_racket_W, h.racket.n_W, seed, o, q);
+        const kinematics::IkResult r =
+            kin_.solveIk(h.p_racket_W, h.racket.n_W, seed, o_seed_only, q);
         if (!r.converged) continue;
         const double c = clearance(q);
         if (c > best) {
