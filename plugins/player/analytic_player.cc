@@ -99,7 +99,7 @@ void AnalyticPlayer::onTrialStart(EngineContext& ctx) {
   }
   stroke_.reset();
   plan_ = HitPlan{};
-  planned_ = gave_up_ = contact_ = false;
+  planned_ = gave_up_ = contact_ = ik_failed_ = false;
   replans_ = 0;
   unreachable_.clear();
   first_plan_s_ = contact_t_s_ = 0.0;
@@ -145,6 +145,13 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
       return;
     }
   }
+  if (!planned_ && ik_failed_ && (p - failed_p_W_).norm() < cfg_.replan_tolerance_m() &&
+      std::abs(t_hit - failed_t_hit_s_) < cfg_.replan_tolerance_s()) {
+    // The same tolerances as for re-planning: a prediction that has not moved from one the
+    // IK could not reach is not solved again (the reference is the last one solved, so a
+    // drifting prediction is tried again once it has moved that far).
+    return;
+  }
   const double t0 = nextTick_s(now);
   Vector7d q0, qd0, qdd0;
   if (stroke_) {
@@ -162,6 +169,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   std::shared_ptr<const StrokeTrajectory> stroke;
   HitPlan h;
   const Vector7d first_seed = planned_ ? plan_.q_hit : rest_;
+  bool out_of_reach = false;  // the IK converged from no seed
   for (int attempt = 0; attempt < 5 && !stroke; ++attempt) {
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
@@ -178,7 +186,10 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
       // use (the rest posture with joint 1 or 3 turned ±0.5 rad, the same target and
       // options) and from all their restarts: if none converged (HitPlanner::plan's "IK
       // residual" reason), none of them can.
-      if (attempt == 0 && h.reason.rfind("unreachable: IK residual", 0) == 0) break;
+      if (attempt == 0 && h.reason.rfind("unreachable: IK residual", 0) == 0) {
+        out_of_reach = true;
+        break;
+      }
       continue;
     }
     for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
@@ -196,7 +207,12 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     if (planned_) break;  // re-planning: keep to the committed swivel
   }
   if (!stroke) {
-    if (!planned_) unreachable_ = why;
+    if (!planned_) {
+      unreachable_ = why;
+      ik_failed_ = out_of_reach;
+      failed_p_W_ = p;
+      failed_t_hit_s_ = t_hit;
+    }
     return;
   }
   if (!arm_.commandTrajectory(stroke, h.t_hit_s)) {

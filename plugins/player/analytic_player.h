@@ -75,6 +75,11 @@ class AnalyticPlayer final : public Component {
   std::shared_ptr<const StrokeTrajectory> stroke_;
   HitPlan plan_;
   bool planned_ = false, gave_up_ = false;
+  // The last prediction found out of the IK's reach (before any plan): a later one within
+  // the re-planning tolerances of it is not solved again.
+  bool ik_failed_ = false;
+  Eigen::Vector3d failed_p_W_ = Eigen::Vector3d::Zero();
+  double failed_t_hit_s_ = 0.0;
   int replans_ = 0;
   std::string unreachable_;
   double first_plan_s_ = 0.0;
