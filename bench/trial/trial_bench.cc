@@ -20,9 +20,10 @@
 //   vs_simbody_arm     CPU time per trial / that of BM_FullDefault_SimbodyArm's scenario,
 //                      timed in the same run (best of 3): the Eigen arm's saving
 // The first kTrials trials are cheaper than the study's average: over the default run's 100
-// trials the player's IK (failing restarts on balls it cannot reach, re-planned at every
-// estimate) grows to ~70 % of the instructions (callgrind, Eigen arm), so `ttsim run` costs
-// ~2.3x more per simulated second than BM_FullDefault shows.
+// trials the player's IK (restarts on balls it cannot reach) is ~47 % of the instructions
+// (callgrind, Eigen arm; 69 % before the IK's one-pass/Cholesky loop and the player's skipped
+// hopeless restarts), so `ttsim run` costs more per simulated second than BM_FullDefault
+// shows (~1.9x when measured: the default run at ~84x real time against BM_FullDefault's ~158x).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
