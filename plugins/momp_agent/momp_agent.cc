@@ -184,9 +184,7 @@ int MompAgent::singleIndex(std::uint64_t j) const {
 }
 
 double MompAgent::nextTick_s(double t_s) const {
-  const TimeNs ns = secondsToNs(t_s);
-  const TimeNs period = kNsPerSecond / rate_hz_;
-  return nsToSeconds(((ns + period - 1) / period) * period);
+  return player::nextControlTick_s(t_s, rate_hz_);
 }
 
 double MompAgent::tableDistance(const Vector7d& q) const {

@@ -29,13 +29,7 @@ AnalyticPlayer::AnalyticPlayer(std::string name, const proto::AnalyticPlayerConf
   period_s_ = 1.0 / static_cast<double>(rate_hz_);
 }
 
-double AnalyticPlayer::nextTick_s(double t_s) const {
-  // Commands take effect at the next control tick; at a tick itself (decide precedes
-  // actuate) that is this one.
-  const TimeNs ns = secondsToNs(t_s);
-  const TimeNs period = kNsPerSecond / rate_hz_;
-  return nsToSeconds(((ns + period - 1) / period) * period);
-}
+double AnalyticPlayer::nextTick_s(double t_s) const { return nextControlTick_s(t_s, rate_hz_); }
 
 arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q, double exact_below_m) const {
   std::array<Eigen::Isometry3d, 8> X;

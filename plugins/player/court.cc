@@ -1,5 +1,7 @@
 #include "plugins/player/court.h"
 
+#include "engine/time.h"
+
 namespace ttsim::player {
 
 CourtModel courtOf(const proto::Scenario& s, const proto::AnalyticPlayerConfig& c) {
@@ -28,6 +30,12 @@ Vector7d qdMaxOf(const proto::ArmParams& p) {
   Vector7d q;
   for (int i = 0; i < 7; ++i) q[i] = p.joint(i).velocity_max_radps();
   return q;
+}
+
+double nextControlTick_s(double t_s, std::int64_t rate_hz) {
+  const TimeNs ns = secondsToNs(t_s);
+  const TimeNs period = kNsPerSecond / rate_hz;
+  return nsToSeconds(((ns + period - 1) / period) * period);
 }
 
 }  // namespace ttsim::player

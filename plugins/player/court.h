@@ -2,6 +2,8 @@
 // onto, and the arm's rest posture and velocity limits from the WAM's parameter file.
 #pragma once
 
+#include <cstdint>
+
 #include "arm.pb.h"
 #include "player.pb.h"
 #include "plugins/player/stroke.h"
@@ -15,5 +17,8 @@ CourtModel courtOf(const proto::Scenario& scenario, const proto::AnalyticPlayerC
 /// The arm's rest posture and joint velocity limits.
 Vector7d restOf(const proto::ArmParams& params);
 Vector7d qdMaxOf(const proto::ArmParams& params);
+/// The first control tick (of a `rate_hz` grid from trial time 0) at or after t [s]: where a
+/// command issued at t takes effect (at a tick itself, decide precedes actuate: that tick).
+double nextControlTick_s(double t_s, std::int64_t rate_hz);
 
 }  // namespace ttsim::player
