@@ -417,8 +417,7 @@ void BridgeArm::onTrialStart(EngineContext& ctx) {
   end_requested_ = false;
   commands_ = host_clamps_ = host_rejects_ = skipped_control_ = 0;
   max_limit_excess_rad_ = -std::numeric_limits<double>::infinity();
-  pending_ = false;
-  pending_trajectory_.reset();
+  pending_.clear();
   trajectory_.reset();
   have_prev_point_ = false;
   if (replay_) {
@@ -536,36 +535,17 @@ void BridgeArm::stop(StopReason reason, const std::string& text) {
 bool BridgeArm::commandTrajectory(std::shared_ptr<const arm::JointTrajectory> trajectory,
                                   double t_hit_s) {
   if (!trajectory) throw std::invalid_argument("BridgeArm::commandTrajectory: null trajectory");
-  Vector7d q, qd, qdd;
-  const double t_hit = std::isnan(t_hit_s) ? trajectory->endTime_s() : t_hit_s;
-  trajectory->evaluate(t_hit, q, qd, qdd);
-  bool inside = q.allFinite();
-  for (int i = 0; inside && i < kDof; ++i) {
-    inside = q[i] >= shield_.limits().q_min_rad[i] && q[i] <= shield_.limits().q_max_rad[i];
-  }
-  if (!inside) {
-    std::ostringstream os;
-    os.precision(6);
-    os << "planned hitting configuration at t = " << t_hit << " s rejected by the bridge:";
-    for (int i = 0; i < kDof; ++i) {
-      if (!(q[i] >= shield_.limits().q_min_rad[i] && q[i] <= shield_.limits().q_max_rad[i])) {
-        os << " joint " << i + 1 << " q = " << q[i] << " rad outside [" << shield_.limits().q_min_rad[i]
-           << ", " << shield_.limits().q_max_rad[i] << "]";
-      }
-    }
-    stops_.push_back({nsToSeconds(t_ns_), StopReason::kPlannedJointLimit, os.str()});
+  std::string why;
+  if (!arm::plannedHitInside(*trajectory, t_hit_s, shield_.limits().q_min_rad,
+                             shield_.limits().q_max_rad, nullptr, " by the bridge", &why)) {
+    stops_.push_back({nsToSeconds(t_ns_), StopReason::kPlannedJointLimit, why});
     return false;
   }
-  pending_ = true;
-  pending_mode_ = ArmMode::kTrack;
-  pending_trajectory_ = std::move(trajectory);
+  pending_.track(std::move(trajectory));
   return true;
 }
 
-void BridgeArm::commandHold() {
-  pending_ = true;
-  pending_mode_ = ArmMode::kHold;
-}
+void BridgeArm::commandHold() { pending_.hold(); }
 
 void BridgeArm::commandTorque(const Eigen::Ref<const Vector7d>& torque) {
   if (!torque.allFinite()) {
@@ -574,9 +554,7 @@ void BridgeArm::commandTorque(const Eigen::Ref<const Vector7d>& torque) {
     commandHold();
     return;
   }
-  pending_ = true;
-  pending_mode_ = ArmMode::kTorque;
-  pending_torque_ = torque;
+  pending_.applyTorque(torque);
 }
 
 arm::ArmState BridgeArm::state() const {
@@ -635,14 +613,13 @@ void BridgeArm::controlTick(EngineContext& ctx) {
   }
   faults_ &= arm::kFaultStopped;
   // 1. A pending command takes effect at this tick.
-  if (pending_) {
-    mode_ = pending_mode_;
+  if (pending_.pending()) {
+    mode_ = pending_.mode();
     if (mode_ == ArmMode::kHold) hold_q_ = q1_;
-    if (mode_ == ArmMode::kTrack) trajectory_ = pending_trajectory_;
-    if (mode_ == ArmMode::kTorque) torque_cmd_ = pending_torque_;
+    if (mode_ == ArmMode::kTrack) trajectory_ = pending_.trajectory();
+    if (mode_ == ArmMode::kTorque) torque_cmd_ = pending_.torque_Nm();
     faults_ &= ~arm::kFaultStopped;
-    pending_ = false;
-    pending_trajectory_.reset();
+    pending_.clear();
   }
   // 2. The segment, through the host-side shield first (the agent checks it again).
   Segment seg;

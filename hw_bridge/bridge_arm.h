@@ -187,10 +187,7 @@ class BridgeArm final : public ContinuousModel, public arm::ArmInterface {
   Vector7d hold_q_ = Vector7d::Zero();
   Vector7d torque_cmd_ = Vector7d::Zero();
   std::shared_ptr<const arm::JointTrajectory> trajectory_;
-  bool pending_ = false;
-  arm::ArmMode pending_mode_ = arm::ArmMode::kHold;
-  std::shared_ptr<const arm::JointTrajectory> pending_trajectory_;
-  Vector7d pending_torque_ = Vector7d::Zero();
+  arm::PendingCommand pending_;  // applied at the next tick
   TimeNs tp_ns_ = 0, t0_ns_ = 0, t1_ns_ = 0;
   Vector7d qp_ = Vector7d::Zero(), qdp_ = Vector7d::Zero(), q0_ = Vector7d::Zero(),
            qd0_ = Vector7d::Zero(), q1_ = Vector7d::Zero(), qd1_ = Vector7d::Zero();

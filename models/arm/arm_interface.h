@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ttsim::arm {
@@ -81,6 +82,51 @@ struct RacketState {
   Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero(); ///< velocity of the racket centre
   Eigen::Vector3d w_W_radps = Eigen::Vector3d::Zero(); ///< angular velocity of the racket
 };
+
+/// A command given between control ticks, which an arm applies at its next tick: the
+/// simulated arm and the hardware bridge keep the same one.
+class PendingCommand {
+ public:
+  void track(std::shared_ptr<const JointTrajectory> trajectory) {
+    set(ArmMode::kTrack);
+    trajectory_ = std::move(trajectory);
+  }
+  void hold() { set(ArmMode::kHold); }
+  void applyTorque(const Vector7d& torque_Nm) {
+    set(ArmMode::kTorque);
+    torque_Nm_ = torque_Nm;
+  }
+  void returnToRest() { set(ArmMode::kReturnToRest); }
+  /// Forgets the command (and releases its trajectory).
+  void clear() {
+    pending_ = false;
+    trajectory_.reset();
+  }
+
+  bool pending() const { return pending_; }
+  ArmMode mode() const { return mode_; }
+  const std::shared_ptr<const JointTrajectory>& trajectory() const { return trajectory_; }
+  const Vector7d& torque_Nm() const { return torque_Nm_; }
+
+ private:
+  void set(ArmMode mode) {
+    pending_ = true;
+    mode_ = mode;
+  }
+  bool pending_ = false;
+  ArmMode mode_ = ArmMode::kHold;
+  std::shared_ptr<const JointTrajectory> trajectory_;
+  Vector7d torque_Nm_ = Vector7d::Zero();
+};
+
+/// The check both arms make before they accept a trajectory: its configuration at `t_hit_s`
+/// (at its end if t_hit_s is NaN), the planned hitting configuration, must be finite and inside
+/// [q_min, q_max]. If it is not, `why` gets "planned hitting configuration at t = … s
+/// rejected<by>:" and every joint outside (with its name if `joint_names` is given).
+bool plannedHitInside(const JointTrajectory& trajectory, double t_hit_s,
+                      const Vector7d& q_min, const Vector7d& q_max,
+                      const std::vector<std::string>* joint_names, const char* by,
+                      std::string* why);
 
 /// The arm, simulated or real. Commands take effect at the next 500 Hz control tick.
 class ArmInterface {

@@ -73,6 +73,7 @@ SimulatedArm::SimulatedArm(std::string name, SimArmConfig config)
     q_max_[i] = p.joint(i).q_max_rad();
     qd_max_[i] = p.joint(i).velocity_max_radps();
     qdd_max_[i] = p.joint(i).acceleration_max_radps2();
+    joint_names_.push_back(p.joint(i).name());
   }
   const auto& rk = p.racket();
   p_7R_ = {rk.center_in_flange_m().x(), rk.center_in_flange_m().y(), rk.center_in_flange_m().z()};
@@ -117,8 +118,7 @@ void SimulatedArm::declare(Wiring& wiring) {
                 }
                 break;
               case proto::ArmCommand::RETURN_TO_REST:
-                pending_ = true;
-                pending_mode_ = ArmMode::kReturnToRest;
+                pending_.returnToRest();
                 return;
               default:
                 break;
@@ -174,32 +174,16 @@ void SimulatedArm::hashState(Sha256& h) const {
 bool SimulatedArm::commandTrajectory(std::shared_ptr<const JointTrajectory> trajectory,
                                      double t_hit_s) {
   if (!trajectory) throw std::invalid_argument("SimulatedArm::commandTrajectory: null trajectory");
-  Vector7d q, qd, qdd;
-  const double t_hit = std::isnan(t_hit_s) ? trajectory->endTime_s() : t_hit_s;
-  trajectory->evaluate(t_hit, q, qd, qdd);
-  if (!q.allFinite() || !withinLimits(q)) {
-    std::ostringstream os;
-    os.precision(6);
-    os << "planned hitting configuration at t = " << t_hit << " s rejected:";
-    for (int i = 0; i < kDof; ++i) {
-      if (!(q[i] >= q_min_[i] && q[i] <= q_max_[i])) {
-        os << " joint " << i + 1 << " (" << config_.params.joint(i).name() << ") q = " << q[i]
-           << " rad outside [" << q_min_[i] << ", " << q_max_[i] << "]";
-      }
-    }
-    stops_.push_back({nsToSeconds(t_ns_), StopReason::kPlannedJointLimit, os.str()});
+  std::string why;
+  if (!plannedHitInside(*trajectory, t_hit_s, q_min_, q_max_, &joint_names_, "", &why)) {
+    stops_.push_back({nsToSeconds(t_ns_), StopReason::kPlannedJointLimit, why});
     return false;
   }
-  pending_ = true;
-  pending_mode_ = ArmMode::kTrack;
-  pending_trajectory_ = std::move(trajectory);
+  pending_.track(std::move(trajectory));
   return true;
 }
 
-void SimulatedArm::commandHold() {
-  pending_ = true;
-  pending_mode_ = ArmMode::kHold;
-}
+void SimulatedArm::commandHold() { pending_.hold(); }
 
 void SimulatedArm::commandTorque(const Eigen::Ref<const Vector7d>& torque) {
   if (!torque.allFinite()) {
@@ -208,9 +192,7 @@ void SimulatedArm::commandTorque(const Eigen::Ref<const Vector7d>& torque) {
     commandHold();
     return;
   }
-  pending_ = true;
-  pending_mode_ = ArmMode::kTorque;
-  pending_torque_ = torque;
+  pending_.applyTorque(torque);
 }
 
 ArmState SimulatedArm::state() const {
@@ -242,8 +224,7 @@ void SimulatedArm::resetTrial(const Eigen::Ref<const Vector7d>& q0) {
   qdd_d_.setZero();
   torque_cmd_.setZero();
   trajectory_.reset();
-  pending_ = false;
-  pending_trajectory_.reset();
+  pending_.clear();
   tp_ns_ = t0_ns_ = t1_ns_ = 0;
   racket_memo_size_ = racket_memo_next_ = 0;
   qp_ = q0_ = q1_ = q0;
@@ -313,19 +294,19 @@ void SimulatedArm::controlTick() {
   faults_ &= kFaultStopped;
 
   // 1. A pending command takes effect now (none during a safety return to rest).
-  if (pending_ && mode_ != ArmMode::kReturnToRest) {
-    switch (pending_mode_) {
+  if (pending_.pending() && mode_ != ArmMode::kReturnToRest) {
+    switch (pending_.mode()) {
       case ArmMode::kHold:
         mode_ = ArmMode::kHold;
         hold_q_ = q;
         break;
       case ArmMode::kTrack:
         mode_ = ArmMode::kTrack;
-        trajectory_ = pending_trajectory_;
+        trajectory_ = pending_.trajectory();
         break;
       case ArmMode::kTorque:
         mode_ = ArmMode::kTorque;
-        torque_cmd_ = pending_torque_;
+        torque_cmd_ = pending_.torque_Nm();
         break;
       case ArmMode::kReturnToRest:
         mode_ = ArmMode::kReturnToRest;
@@ -337,8 +318,7 @@ void SimulatedArm::controlTick() {
     }
     faults_ &= ~kFaultStopped;
   }
-  pending_ = false;
-  pending_trajectory_.reset();
+  pending_.clear();
 
   // 2. The desired state, and the paper's test of the next desired state.
   switch (mode_) {

@@ -132,6 +132,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   DhChain chain_;
   PeriodicGrid grid_;
   Vector7d q_rest_, q_min_, q_max_, qd_max_, qdd_max_;
+  std::vector<std::string> joint_names_;
   Eigen::Vector3d p_7R_ = Eigen::Vector3d::Zero(), n_7R_ = Eigen::Vector3d::UnitY();  // racket in the flange
 
   // Per-trial state.
@@ -145,11 +146,7 @@ class SimulatedArm final : public ContinuousModel, public ArmInterface {
   Vector7d q_d_ = Vector7d::Zero(), qd_d_ = Vector7d::Zero(), qdd_d_ = Vector7d::Zero();
   Vector7d torque_cmd_ = Vector7d::Zero();
   std::shared_ptr<const JointTrajectory> trajectory_;
-  // Pending command, applied at the next tick.
-  bool pending_ = false;
-  ArmMode pending_mode_ = ArmMode::kHold;
-  std::shared_ptr<const JointTrajectory> pending_trajectory_;
-  Vector7d pending_torque_ = Vector7d::Zero();
+  PendingCommand pending_;  // applied at the next tick
   // The last integrated step.
   TimeNs tp_ns_ = 0, t0_ns_ = 0, t1_ns_ = 0;   // previous step [tp, t0], last step [t0, t1]
   // racketAt's last answers within the current two steps (the ball asks for the same times
