@@ -1,5 +1,6 @@
 #include "plugins/primitives/serialization.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -135,6 +136,12 @@ std::vector<PrimitiveParameters> fromProto(const proto::DmpLibrary& library) {
 }
 
 void writeLibrary(const proto::DmpLibrary& library, const std::string& path) {
+  // The folder is made as `ttsim run --out` makes its own: a study's first step writes its
+  // library into a fresh output tree (scripts/paper_results.py, out/paper/libraries/).
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) throw std::runtime_error(path + ": cannot create its folder: " + ec.message());
   std::ofstream os(path, std::ios::binary);
   if (!os) throw std::runtime_error(path + ": cannot open for writing");
   if (endsWith(path, ".pbtxt")) {

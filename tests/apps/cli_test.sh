@@ -104,6 +104,9 @@ check "library from a teacher run: exit 0, 4 primitives per stroke" \
   '[ $rc -eq 0 ] && n=$(echo "$out" | sed -E "s/.*: ([0-9]+) strokes of [1-6] demonstrations.*/\1/") && [ "$n" -ge 1 ] && echo "$out" | grep -q ", $((4 * n)) primitives;" && [ -s $work/teach/a.pbtxt ]'
 "$ttsim" library "$work/teach" --successful-only --out "$work/teach/b.pb" > /dev/null
 check "library twice: identical bytes" 'cmp -s $work/teach/a.pb $work/teach/b.pb'
+"$ttsim" library "$work/teach" --successful-only --out "$work/teach/new/folder/c.pb" > /dev/null
+check "library into a folder that does not exist yet: made, same bytes" \
+  'cmp -s $work/teach/a.pb $work/teach/new/folder/c.pb'
 "$ttsim" library "$work/nonexistent" --out "$work/x.pb" > /dev/null 2>&1; rc=$?
 check "library of a missing run dir: exit 2" '[ $rc -eq 2 ]'
 msg=$("$ttsim" library "$work/s7a" --out "$work/x.pb" 2>&1 >/dev/null); rc=$?
