@@ -195,4 +195,32 @@ std::shared_ptr<const StrokeTrajectory> planStroke(
   return stroke;
 }
 
+std::shared_ptr<const StrokeTrajectory> buildStroke(
+    const HitPlan& hit, double t0, const Vector7d& q0, const Vector7d& qd0, const Vector7d& qdd0,
+    const StageTimes& st, const Vector7d& rest, const kinematics::WamKinematics& kin,
+    double margin, std::string* why) {
+  // The segments of planStroke above, unchecked (tests/plugins/player/stroke_finish_test.cc
+  // checks that the two give the same stroke).
+  const double lead = hit.t_hit_s - t0;
+  if (lead < 0.08) {
+    if (why) *why = "too late: " + std::to_string(lead) + " s before the hit";
+    return nullptr;
+  }
+  const Vector7d zero = Vector7d::Zero();
+  std::vector<arm::QuinticTrajectory> seg;
+  const double prepare_s = lead - st.swing_s;
+  if (prepare_s >= 0.1) {
+    const Vector7d q_back =
+        clampInto(hit.q_hit - st.backswing_fraction * st.swing_s * hit.qd_hit, kin, margin);
+    seg.emplace_back(t0, prepare_s, q0, qd0, qdd0, q_back, zero, zero);
+    seg.emplace_back(t0 + prepare_s, st.swing_s, q_back, zero, zero, hit.q_hit, hit.qd_hit, zero);
+  } else {
+    seg.emplace_back(t0, lead, q0, qd0, qdd0, hit.q_hit, hit.qd_hit, zero);
+  }
+  const Vector7d q_ft = clampInto(hit.q_hit + 0.5 * st.follow_through_s * hit.qd_hit, kin, margin);
+  seg.emplace_back(hit.t_hit_s, st.follow_through_s, hit.q_hit, hit.qd_hit, zero, q_ft, zero, zero);
+  seg.emplace_back(hit.t_hit_s + st.follow_through_s, st.return_s, q_ft, zero, zero, rest, zero, zero);
+  return std::make_shared<StrokeTrajectory>(std::move(seg));
+}
+
 }  // namespace ttsim::player

@@ -108,4 +108,12 @@ std::shared_ptr<const StrokeTrajectory> planStroke(
     const kinematics::WamKinematics& kin, const Vector7d& qd_max, double velocity_margin,
     double limit_margin_rad, std::string* why, const ClearanceCheck& clear = {});
 
+/// planStroke's stroke without its feasibility checks (the same segments, bit for bit): null
+/// with `why` set only if there is not enough time (under 0.08 s before the hit). For callers
+/// that check the stroke themselves, e.g. stroke_finish.h's planStrokeOrBrake.
+std::shared_ptr<const StrokeTrajectory> buildStroke(
+    const HitPlan& hit, double t0_s, const Vector7d& q0, const Vector7d& qd0,
+    const Vector7d& qdd0, const StageTimes& stages, const Vector7d& rest_q,
+    const kinematics::WamKinematics& kin, double limit_margin_rad, std::string* why);
+
 }  // namespace ttsim::player
