@@ -6,12 +6,14 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "learning.pb.h"
 #include "models/arm/arm_params.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/learning/agent_state.h"
 #include "plugins/player/court.h"
+#include "plugins/player/stroke_finish.h"
 
 namespace ttsim::crkr_agent {
 namespace {
@@ -119,6 +121,16 @@ proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
     bad("kernel_hit_ridge", c.kernel_hit_ridge(), "a finite value >= 0");
   if (!std::isfinite(c.prior_linear_ridge()))
     bad("prior_linear_ridge", c.prior_linear_ridge(), "a finite value (< 0: constant prior)");
+  if (!(c.finish_delay_s() >= 0.0) || !std::isfinite(c.finish_delay_s()))
+    bad("finish_delay_s", c.finish_delay_s(), "a finite value >= 0");
+  if (!(c.finish_deceleration() > 0.0 && c.finish_deceleration() <= 1.0))
+    bad("finish_deceleration", c.finish_deceleration(), "a fraction in (0, 1]");
+  if (c.prior_teacher_plan() && c.prior_linear_ridge() >= 0.0)
+    bad("prior_linear_ridge", c.prior_linear_ridge(),
+        "< 0 with prior_teacher_plan (the teacher's plan is the prior mean)");
+  for (int i = 0; i < c.prior_teacher_fallback_speed_scale_size(); ++i)
+    positive("prior_teacher_fallback_speed_scale[" + std::to_string(i) + "]",
+             c.prior_teacher_fallback_speed_scale(i));
   const auto& st = c.stroke();
   positive("stroke.swing_s", st.swing_s());
   positive("stroke.follow_through_s", st.follow_through_s());
@@ -140,6 +152,7 @@ CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm
                player::restOf(arm::wam7wParams())),
       rest_(player::restOf(arm::wam7wParams())),
       qd_max_(player::qdMaxOf(arm::wam7wParams())),
+      qdd_max_(player::qddMaxOf(arm::wam7wParams())),
       chain_(arm::wam7wParams()),
       guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
                                                arm::tableBoxFromWorld(scenario.world()))),
@@ -152,7 +165,7 @@ CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm
   flight_.drag_k_per_m = cfg_.stroke().drag_k_per_m();
   crkr_ = std::make_unique<learning::Crkr>(
       crkrConfig(Eigen::VectorXd::Zero(kDeltaDim), Eigen::MatrixXd()));
-  delta_ = Eigen::VectorXd::Zero(kDeltaDim);
+  delta_ = shift_ = Eigen::VectorXd::Zero(kDeltaDim);
 }
 
 CrkrAgent::~CrkrAgent() = default;
@@ -218,8 +231,11 @@ void CrkrAgent::rebuildWithDemonstrationPrior() {
     c.kernel_projection = a;
   }
   auto rebuilt = std::make_unique<learning::Crkr>(c);
+  // With the teacher's plan as the prior mean, a demonstration is its own ball's prior (the
+  // teacher's speed is tried first): it is stored as δ − δ₀(s) + m = m.
   for (int k = 0; k < n; ++k)
-    rebuilt->add(crkr_->states().row(k).transpose(), crkr_->deltas().row(k).transpose(),
+    rebuilt->add(crkr_->states().row(k).transpose(),
+                 cfg_.prior_teacher_plan() ? mean : Eigen::VectorXd(crkr_->deltas().row(k).transpose()),
                  crkr_->costs()[k]);
   crkr_ = std::move(rebuilt);
 }
@@ -252,6 +268,66 @@ Eigen::Vector3d CrkrAgent::ballAt(double t_s) const {
   return p;
 }
 
+player::HitPlan CrkrAgent::teacherPlan(double speed_scale) const {
+  return cfg_.teacher_fallback_seeds()
+             ? planner_.plan(
+                   hit_t_s_, hit_p_, hit_v_, rest_, speed_scale,
+                   [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03)
+             : planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, speed_scale);
+}
+
+std::shared_ptr<const arm::JointTrajectory> CrkrAgent::strokeFor(const player::HitPlan& h,
+                                                                 double t0, const Vector7d& q0,
+                                                                 std::string* why,
+                                                                 bool* braked) const {
+  player::StageTimes st;
+  st.swing_s = cfg_.stroke().swing_s();
+  st.follow_through_s = cfg_.stroke().follow_through_s();
+  st.return_s = cfg_.stroke().return_s();
+  st.backswing_fraction = cfg_.stroke().backswing_fraction();
+  const Vector7d zero = Vector7d::Zero();
+  const player::ClearanceCheck clear = [this](const Vector7d& q, std::string* w) {
+    return clearOfTable(q, w);
+  };
+  if (braked) *braked = false;
+  if (cfg_.finish_at_rest()) {
+    player::FinishOptions finish;
+    finish.delay_s = cfg_.finish_delay_s();
+    finish.deceleration = cfg_.finish_deceleration();
+    return player::planStrokeOrBrake(h, t0, q0, zero, zero, st, rest_, planner_.kinematics(),
+                                     qd_max_, cfg_.stroke().velocity_margin(),
+                                     cfg_.stroke().limit_margin_rad(), qdd_max_, finish, why,
+                                     braked, clear);
+  }
+  return player::planStroke(h, t0, q0, zero, zero, st, rest_, planner_.kinematics(), qd_max_,
+                            cfg_.stroke().velocity_margin(), cfg_.stroke().limit_margin_rad(),
+                            why, clear);
+}
+
+bool CrkrAgent::teacherPrior(double t0, const Vector7d& q0, Eigen::VectorXd& d0) const {
+  // The teacher's speed first (so a demonstration's δ is its own ball's prior), then the
+  // fallbacks; the first plan whose stroke passes the checks, else the first plan at all.
+  bool found = false;
+  const auto take = [&](const player::HitPlan& h) {
+    d0.head<7>() = h.q_hit;
+    d0.segment<7>(7) = h.qd_hit;
+    d0[14] = h.t_hit_s - t_net_s_;
+    found = true;
+  };
+  std::vector<double> speeds{cfg_.teacher_speed_scale()};
+  for (double v : cfg_.prior_teacher_fallback_speed_scale()) speeds.push_back(v);
+  for (double v : speeds) {
+    const player::HitPlan h = teacherPlan(v);
+    if (!h.ok) continue;
+    if (h.t_hit_s > t0 && strokeFor(h, t0, q0, nullptr, nullptr)) {
+      take(h);
+      return true;
+    }
+    if (!found) take(h);
+  }
+  return found;
+}
+
 void CrkrAgent::declare(Wiring& wiring) {
   wiring.subscribe<proto::BallEstimateMsg>(
       cfg_.estimate_topic(), 0,
@@ -268,7 +344,8 @@ void CrkrAgent::declare(Wiring& wiring) {
 void CrkrAgent::onTrialStart(EngineContext& ctx) {
   demonstrating_ = ctx.studyPhase() == cfg_.demonstration_phase();
   if (!demonstrating_ && !prior_from_demonstrations_) rebuildWithDemonstrationPrior();
-  decided_ = executed_ = evaluated_ = contact_ = false;
+  decided_ = executed_ = evaluated_ = contact_ = braked_ = false;
+  shift_.setZero();
   refused_.clear();
   s_.setZero();
   delta_.setZero();
@@ -292,15 +369,11 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
   decided_ = true;
   const double now = ctx.nowSeconds();
   const double t0 = nextTick_s(now);
-  const Vector7d q0 = arm_.state().q_rad, zero = Vector7d::Zero();
+  const Vector7d q0 = arm_.state().q_rad;
   player::HitPlan h;
   if (demonstrating_) {
     // The teacher: the analytic player's plan for the predicted hitting-plane crossing.
-    h = cfg_.teacher_fallback_seeds()
-            ? planner_.plan(
-                  hit_t_s_, hit_p_, hit_v_, rest_, cfg_.teacher_speed_scale(),
-                  [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03)
-            : planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, cfg_.teacher_speed_scale());
+    h = teacherPlan(cfg_.teacher_speed_scale());
     if (!h.ok) {
       refused_ = "teacher: " + h.reason;
       decided_ = false;  // not a demonstration; nothing is learned from this ball
@@ -313,6 +386,13 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
   } else {
     variance_ = crkr_->variance(s_);
     crkr_->sample(s_, ctx.rng("crkr"), delta_);
+    // With the teacher's plan as the prior mean, CrKR holds δ − δ₀(s) + m (m its constant
+    // prior mean): the draw is shifted onto this ball's plan.
+    if (cfg_.prior_teacher_plan()) {
+      Eigen::VectorXd d0(kDeltaDim);
+      if (teacherPrior(t0, q0, d0)) shift_ = d0 - crkr_->config().prior_mean;
+      delta_ += shift_;
+    }
     h.ok = true;
     h.q_hit = delta_.head<7>();
     h.qd_hit = delta_.segment<7>(7);
@@ -320,18 +400,10 @@ void CrkrAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m) 
     h.p_ball_W = ballAt(h.t_hit_s);
   }
   t_hit_s_ = h.t_hit_s;
-  player::StageTimes st;
-  st.swing_s = cfg_.stroke().swing_s();
-  st.follow_through_s = cfg_.stroke().follow_through_s();
-  st.return_s = cfg_.stroke().return_s();
-  st.backswing_fraction = cfg_.stroke().backswing_fraction();
   std::string why;
-  std::shared_ptr<const player::StrokeTrajectory> stroke;
+  std::shared_ptr<const arm::JointTrajectory> stroke;
   if (t_hit_s_ > t0) {
-    stroke = player::planStroke(
-        h, t0, q0, zero, zero, st, rest_, planner_.kinematics(), qd_max_,
-        cfg_.stroke().velocity_margin(), cfg_.stroke().limit_margin_rad(), &why,
-        [this](const Vector7d& q, std::string* w) { return clearOfTable(q, w); });
+    stroke = strokeFor(h, t0, q0, &why, &braked_);
   } else {
     why = "the drawn hitting time is in the past";
   }
@@ -386,11 +458,12 @@ void CrkrAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   a.set_ball_racket_distance_m(distance_m_);
   const bool learn = ctx.learning();
   a.set_learned(learn);
-  if (learn) crkr_->add(s_, delta_, cost);
+  if (learn) crkr_->add(s_, delta_ - shift_, cost);
   ctx.reportMetric("hit", contact_ ? 1.0 : 0.0);
   ctx.reportMetric("cost", cost);
   ctx.reportMetric("ball_racket_distance_m", distance_m_);
   ctx.reportMetric("executed", executed_ ? 1.0 : 0.0);
+  if (cfg_.finish_at_rest()) ctx.reportMetric("finished_at_rest", executed_ && braked_ ? 1.0 : 0.0);
   ctx.reportMetric("variance", variance_);
   ctx.reportMetric("samples", crkr_->size());
 }

@@ -86,6 +86,14 @@ class CrkrAgent final : public Component {
  private:
   void onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m);
   bool clearOfTable(const Vector7d& q, std::string* why) const;
+  // The teacher's plan for the current ball's hitting-plane prediction at this racket speed.
+  player::HitPlan teacherPlan(double speed_scale) const;
+  // planStroke (or planStrokeOrBrake with finish_at_rest) of h from q0 at rest at t0.
+  std::shared_ptr<const arm::JointTrajectory> strokeFor(const player::HitPlan& h, double t0,
+                                                        const Vector7d& q0, std::string* why,
+                                                        bool* braked) const;
+  // prior_teacher_plan: δ₀ of the current ball into d0 (size 15); false if no plan.
+  bool teacherPrior(double t0, const Vector7d& q0, Eigen::VectorXd& d0) const;
   double tableDistance(const Vector7d& q) const;
   double nextTick_s(double t_s) const;
   Eigen::Vector3d ballAt(double t_s) const;
@@ -96,7 +104,7 @@ class CrkrAgent final : public Component {
   proto::CrkrAgentConfig cfg_;
   arm::ArmInterface& arm_;
   player::HitPlanner planner_;
-  Vector7d rest_, qd_max_;
+  Vector7d rest_, qd_max_, qdd_max_;
   arm::DhChain chain_;
   std::unique_ptr<arm::TableGuard> guard_;
   double clearance_m_ = 0.0, net_y_m_ = 0.0;
@@ -112,9 +120,11 @@ class CrkrAgent final : public Component {
   // Per trial.
   bool demonstrating_ = false, decided_ = false, executed_ = false, evaluated_ = false;
   bool contact_ = false;
+  bool braked_ = false;  // the executed stroke brakes after the hit (finish_at_rest)
   std::string refused_;
   Vector6d s_ = Vector6d::Zero();
   Eigen::VectorXd delta_;
+  Eigen::VectorXd shift_;  // δ₀(s) − m with prior_teacher_plan (CrKR holds δ − shift_), else 0
   double t_net_s_ = 0.0, t_hit_s_ = 0.0, variance_ = 0.0, distance_m_ = 0.0;
   // The latest prediction of the hitting-plane crossing (p, v, t).
   Eigen::Vector3d hit_p_ = Eigen::Vector3d::Zero(), hit_v_ = Eigen::Vector3d::Zero();

@@ -121,6 +121,13 @@ TEST(CrkrAgentConfig, ErrorsNameTheField) {
   expectConfigError("kernel_hit_ridge: -1", "kernel_hit_ridge = -1");
   expectConfigError("teacher_speed_scale: 0", "teacher_speed_scale = 0");
   expectConfigError("prior_linear_ridge: inf", "prior_linear_ridge = inf");
+  expectConfigError("finish_delay_s: -0.01", "finish_delay_s = -0.01");
+  expectConfigError("finish_deceleration: 0", "finish_deceleration = 0");
+  expectConfigError("finish_deceleration: 1.5", "finish_deceleration = 1.5");
+  expectConfigError("prior_teacher_plan: true prior_linear_ridge: 0.01",
+                    "prior_linear_ridge = 0.01");
+  expectConfigError("prior_teacher_fallback_speed_scale: [0.5, 0]",
+                    "prior_teacher_fallback_speed_scale[1] = 0");
   // Defaults are valid and fill the kernel's six length scales.
   EXPECT_EQ(validatedConfig(proto::CrkrAgentConfig()).kernel_length_scale_size(), 6);
 }
@@ -286,6 +293,55 @@ TEST(CrkrAgentStudy, ResumeWithTheRebuiltModelsOptionalParts) {
   const P4Run a = run(6, 6, 14), b = run(6, 6, 14, "", 0,
                                          "exploration_demonstration_fraction: 0.5 "
                                          "kernel_hit_length_scale: [0.3, 0.3, 0.08]");
+  EXPECT_NE(a.result.digest_hex, b.result.digest_hex);
+}
+
+// finish_at_rest on the teacher's strokes, paired with the same balls without it: every
+// stroke playable without it is played the same (no braking, the same δ and distance); the
+// strokes it adds are braked ones that were refused before (their faults came after the hit),
+// and they hit, since the racket's path up to 20 ms past the hit is the stroke's own.
+TEST(CrkrAgentFinish, BrakingAfterTheHitOnlyAddsStrokesAndTheyHit) {
+  const int demos = 50;
+  const P4Run a = run(1, demos, 1), b = run(1, demos, 1, "", 0, "finish_at_rest: true");
+  int braked = 0;
+  for (int k = 0; k < demos; ++k) {
+    const proto::AgentTrialRecord &ra = a.records[k].agent(), &rb = b.records[k].agent();
+    if (ra.executed()) {
+      EXPECT_TRUE(rb.executed()) << "trial " << k;
+      EXPECT_EQ(metric(b.records[k], "crkr.finished_at_rest"), 0.0) << "trial " << k;
+      EXPECT_EQ(rb.ball_racket_distance_m(), ra.ball_racket_distance_m()) << "trial " << k;
+      ASSERT_EQ(rb.crkr_delta_size(), ra.crkr_delta_size());
+      for (int i = 0; i < ra.crkr_delta_size(); ++i)
+        EXPECT_EQ(rb.crkr_delta(i), ra.crkr_delta(i)) << "trial " << k;
+    } else if (rb.executed()) {
+      ++braked;
+      EXPECT_EQ(metric(b.records[k], "crkr.finished_at_rest"), 1.0) << "trial " << k;
+      EXPECT_EQ(metric(b.records[k], "crkr.hit"), 1.0) << "trial " << k;
+    } else {
+      // Still refused: no plan (the teacher's IK or hitting velocity), or a stroke whose
+      // first fault is before the cut, or whose braking has a fault of its own.
+      const std::string& why = rb.refused();
+      const auto at = why.find(" s from the hit");
+      if (at == std::string::npos) {
+        EXPECT_EQ(why.find("stroke"), std::string::npos) << why;
+        continue;
+      }
+      const double t = std::stod(why.substr(why.rfind(' ', at - 1) + 1));
+      if (why.find("braking after the hit instead") == std::string::npos) {
+        EXPECT_LE(t, 0.02) << why;
+      }
+    }
+  }
+  EXPECT_GT(braked, 0);
+  EXPECT_EQ(metric(a.records[0], "crkr.finished_at_rest"), -1.0);  // not reported when off
+}
+
+TEST(CrkrAgentStudy, ResumeWithBrakingAndTheTeachersPlanAsPrior) {
+  expectResumeEqualsUninterrupted(
+      "finish_at_rest: true prior_teacher_plan: true prior_teacher_fallback_speed_scale: [0.5]",
+      "teacher_prior");
+  const P4Run a = run(6, 6, 14, "", 0, "finish_at_rest: true"),
+              b = run(6, 6, 14, "", 0, "finish_at_rest: true prior_teacher_plan: true");
   EXPECT_NE(a.result.digest_hex, b.result.digest_hex);
 }
 
