@@ -233,10 +233,11 @@ void CrkrAgent::rebuildWithDemonstrationPrior() {
   auto rebuilt = std::make_unique<learning::Crkr>(c);
   // With the teacher's plan as the prior mean, a demonstration is its own ball's prior (the
   // teacher's speed is tried first): it is stored as δ − δ₀(s) + m = m.
-  for (int k = 0; k < n; ++k)
-    rebuilt->add(crkr_->states().row(k).transpose(),
-                 cfg_.prior_teacher_plan() ? mean : Eigen::VectorXd(crkr_->deltas().row(k).transpose()),
-                 crkr_->costs()[k]);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::VectorXd d =
+        cfg_.prior_teacher_plan() ? mean : Eigen::VectorXd(crkr_->deltas().row(k).transpose());
+    rebuilt->add(crkr_->states().row(k).transpose(), d, crkr_->costs()[k]);
+  }
   crkr_ = std::move(rebuilt);
 }
 

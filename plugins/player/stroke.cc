@@ -219,7 +219,8 @@ std::shared_ptr<const StrokeTrajectory> buildStroke(
   }
   const Vector7d q_ft = clampInto(hit.q_hit + 0.5 * st.follow_through_s * hit.qd_hit, kin, margin);
   seg.emplace_back(hit.t_hit_s, st.follow_through_s, hit.q_hit, hit.qd_hit, zero, q_ft, zero, zero);
-  seg.emplace_back(hit.t_hit_s + st.follow_through_s, st.return_s, q_ft, zero, zero, rest, zero, zero);
+  seg.emplace_back(hit.t_hit_s + st.follow_through_s, st.return_s, q_ft, zero, zero, rest, zero,
+                   zero);
   return std::make_shared<StrokeTrajectory>(std::move(seg));
 }
 

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 
-
 namespace ttsim::player {
 
 StrokeFault firstStrokeFault(const arm::JointTrajectory& stroke, double t0, double t_hit_s,
@@ -48,7 +47,8 @@ BrakedStroke::BrakedStroke(std::shared_ptr<const arm::JointTrajectory> stroke, d
   for (int i = 0; i < 7; ++i) {
     if (!(decel[i] > 0.0) || !std::isfinite(decel[i])) {
       throw std::invalid_argument("BrakedStroke: deceleration of joint " + std::to_string(i + 1) +
-                                  " = " + std::to_string(decel[i]) + ": expected a finite value > 0");
+                                  " = " + std::to_string(decel[i]) +
+                                  ": expected a finite value > 0");
     }
   }
   Vector7d qdd;
@@ -94,7 +94,8 @@ std::shared_ptr<const arm::JointTrajectory> planStrokeOrBrake(
   if (braked) *braked = false;
   auto stroke = buildStroke(hit, t0, q0, qd0, qdd0, stages, rest, kin, margin, why);
   if (!stroke) return nullptr;
-  const StrokeFault f = firstStrokeFault(*stroke, t0, hit.t_hit_s, kin, qd_max, velocity_margin, clear);
+  const StrokeFault f =
+      firstStrokeFault(*stroke, t0, hit.t_hit_s, kin, qd_max, velocity_margin, clear);
   if (!f.found) return stroke;
   const auto when = [&](const StrokeFault& g) {
     // The table reason carries its time already; the joint reasons get it here.

@@ -67,8 +67,8 @@ class BrakedStroke final : public arm::JointTrajectory {
 
 /// How a stroke with a fault after its hit finishes.
 struct FinishOptions {
-  double delay_s = 0.02;       ///< follow-through kept past the hit [s], >= 0
-  double deceleration = 0.8;   ///< fraction of each joint's acceleration limit, in (0, 1]
+  double delay_s = 0.02;      ///< follow-through kept past the hit [s], >= 0
+  double deceleration = 0.8;  ///< fraction of each joint's acceleration limit, in (0, 1]
 };
 
 /// The braked version of `stroke` for a first fault at fault_t_s: cut at t_hit_s + delay_s,
@@ -85,11 +85,11 @@ std::shared_ptr<const BrakedStroke> brakeAfterHit(
 /// ("…; braking after the hit instead: …"). `braked` (when given) says whether the stroke
 /// returned is a braked one. With no fault it returns planStroke's stroke.
 std::shared_ptr<const arm::JointTrajectory> planStrokeOrBrake(
-    const HitPlan& hit, double t0_s, const Vector7d& q0, const Vector7d& qd0,
-    const Vector7d& qdd0, const StageTimes& stages, const Vector7d& rest_q,
-    const kinematics::WamKinematics& kin, const Vector7d& qd_max, double velocity_margin,
-    double limit_margin_rad, const Vector7d& qdd_max_radps2, const FinishOptions& options,
-    std::string* why, bool* braked = nullptr, const ClearanceCheck& clear = {});
+    const HitPlan& hit, double t0_s, const Vector7d& q0, const Vector7d& qd0, const Vector7d& qdd0,
+    const StageTimes& stages, const Vector7d& rest_q, const kinematics::WamKinematics& kin,
+    const Vector7d& qd_max, double velocity_margin, double limit_margin_rad,
+    const Vector7d& qdd_max_radps2, const FinishOptions& options, std::string* why,
+    bool* braked = nullptr, const ClearanceCheck& clear = {});
 
 /// Acceleration limits of an arm (size 7) [rad/s²].
 Vector7d qddMaxOf(const proto::ArmParams& params);

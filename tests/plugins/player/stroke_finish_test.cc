@@ -1,10 +1,11 @@
 // Braking after the hit instead of refusing (plugins/player/stroke_finish.h).
+#include "plugins/player/stroke_finish.h"
+
 #include <gtest/gtest.h>
 
 #include "models/arm/arm_params.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/player/court.h"
-#include "plugins/player/stroke_finish.h"
 
 namespace ttsim::player {
 namespace {
@@ -56,9 +57,9 @@ TEST(BuildStroke, IsPlanStrokesStrokeAndTheFaultSearchItsVerdict) {
       if (!h.ok) continue;
       const ClearanceCheck clear = avoid(f.rest + Vector7d::Constant(0.4), 0.3);
       std::string why_plan, why_build;
-      const auto planned = planStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(),
-                                      StageTimes{}, f.rest, f.kin(), f.qd_max, margin, 0.05,
-                                      &why_plan, clear);
+      const auto planned =
+          planStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{}, f.rest,
+                     f.kin(), f.qd_max, margin, 0.05, &why_plan, clear);
       const auto built = buildStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(),
                                      StageTimes{}, f.rest, f.kin(), 0.05, &why_build);
       ASSERT_TRUE(built) << why_build;
@@ -92,8 +93,8 @@ TEST(BrakedStroke, FollowsTheStrokeToTheCutThenStopsWithinTheAccelerationLimits)
   Fixture f;
   const HitPlan h = f.plan({0.05, 0.0, -0.45}, {-0.3, 3.6, 0.4});
   ASSERT_TRUE(h.ok) << h.reason;
-  const auto stroke = buildStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(),
-                                  StageTimes{}, f.rest, f.kin(), 0.05, nullptr);
+  const auto stroke = buildStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{},
+                                  f.rest, f.kin(), 0.05, nullptr);
   ASSERT_TRUE(stroke);
   FinishOptions o;  // 20 ms, 80 % of the limits
   const auto braked = brakeAfterHit(stroke, h.t_hit_s, h.t_hit_s + 0.3, f.qdd_max, o);
@@ -140,8 +141,8 @@ TEST(BrakeAfterHit, AFaultBeforeTheCutIsNotBraked) {
   Fixture f;
   const HitPlan h = f.plan({0.05, 0.0, -0.45}, {-0.3, 3.6, 0.4});
   ASSERT_TRUE(h.ok) << h.reason;
-  const auto stroke = buildStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(),
-                                  StageTimes{}, f.rest, f.kin(), 0.05, nullptr);
+  const auto stroke = buildStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{},
+                                  f.rest, f.kin(), 0.05, nullptr);
   FinishOptions o;
   EXPECT_FALSE(brakeAfterHit(stroke, h.t_hit_s, h.t_hit_s - 0.1, f.qdd_max, o));
   EXPECT_FALSE(brakeAfterHit(stroke, h.t_hit_s, h.t_hit_s, f.qdd_max, o));
@@ -179,8 +180,8 @@ TEST(PlanStrokeOrBrake, AStrokeFaultyOnlyInItsReturnBrakesAndPassesTheChecks) {
   EXPECT_NE(why.find("test obstacle"), std::string::npos) << why;
   bool braked = false;
   const auto s = planStrokeOrBrake(h, 0.2, q0, Vector7d::Zero(), Vector7d::Zero(), StageTimes{},
-                                   f.rest, f.kin(), f.qd_max, 0.9, 0.05, f.qdd_max,
-                                   FinishOptions{}, &why, &braked, clear);
+                                   f.rest, f.kin(), f.qd_max, 0.9, 0.05, f.qdd_max, FinishOptions{},
+                                   &why, &braked, clear);
   ASSERT_TRUE(s) << why;
   EXPECT_TRUE(braked);
   EXPECT_FALSE(firstStrokeFault(*s, 0.2, h.t_hit_s, f.kin(), f.qd_max, 0.9, clear).found);
@@ -221,9 +222,9 @@ TEST(PlanStrokeOrBrake, AFaultlessStrokeIsPlanStrokes) {
   bool braked = true;
   const auto a = planStroke(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{},
                             f.rest, f.kin(), f.qd_max, 0.9, 0.05, &why);
-  const auto b = planStrokeOrBrake(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(),
-                                   StageTimes{}, f.rest, f.kin(), f.qd_max, 0.9, 0.05, f.qdd_max,
-                                   FinishOptions{}, &why, &braked);
+  const auto b =
+      planStrokeOrBrake(h, 0.2, f.rest, Vector7d::Zero(), Vector7d::Zero(), StageTimes{}, f.rest,
+                        f.kin(), f.qd_max, 0.9, 0.05, f.qdd_max, FinishOptions{}, &why, &braked);
   ASSERT_TRUE(a) << why;
   ASSERT_TRUE(b) << why;
   EXPECT_FALSE(braked);
