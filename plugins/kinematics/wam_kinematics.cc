@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -14,6 +15,22 @@ void requireFinite(double v, const char* what) {
   if (!std::isfinite(v)) {
     throw std::invalid_argument(std::string("WamKinematics: ") + what + " is not finite");
   }
+}
+
+// Bitwise equality (−0 and +0, or two NaNs, are told apart as the arithmetic might).
+bool sameBits(const double* a, const double* b, int n) {
+  return std::memcmp(a, b, sizeof(double) * static_cast<std::size_t>(n)) == 0;
+}
+bool sameBits(double a, double b) { return sameBits(&a, &b, 1); }
+
+// Everything a single DLS run depends on besides its start, target and posture.
+bool sameRunOptions(const IkOptions& a, const IkOptions& b) {
+  return a.max_iterations == b.max_iterations && sameBits(a.damping, b.damping) &&
+         sameBits(a.position_tolerance_m, b.position_tolerance_m) &&
+         sameBits(a.angle_tolerance_rad, b.angle_tolerance_rad) &&
+         sameBits(a.max_step_rad, b.max_step_rad) && sameBits(a.posture_gain, b.posture_gain) &&
+         sameBits(a.posture_fade_error, b.posture_fade_error) &&
+         sameBits(a.limit_margin_rad, b.limit_margin_rad);
 }
 
 }  // namespace
@@ -192,7 +209,7 @@ bool WamKinematics::runDls(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_
 
 IkResult WamKinematics::solveIk(const Eigen::Vector3d& p_t, const Eigen::Vector3d& n_target,
                                 const Eigen::Ref<const Vector7d>& q_seed, const IkOptions& o,
-                                Vector7d& q_out) const {
+                                Vector7d& q_out, IkRunMemo* memo) const {
   if (!p_t.allFinite() || !n_target.allFinite()) {
     throw std::invalid_argument("WamKinematics::solveIk: target is not finite");
   }
@@ -203,6 +220,24 @@ IkResult WamKinematics::solveIk(const Eigen::Vector3d& p_t, const Eigen::Vector3
   const Vector7d hi = params_.q_max_rad.array() - o.limit_margin_rad;
   const Vector7d posture =
       o.posture.allFinite() ? o.posture : Vector7d(q_seed.cwiseMax(lo).cwiseMin(hi));
+
+  // The runs this call may reuse: the caller's memo when it was made for this target,
+  // posture and options, else this call's own (so a start repeated within the call is not
+  // run twice).
+  IkRunMemo local;
+  if (memo && !memo->bound_) {
+    memo->bound_ = true;
+    memo->p_t_ = p_t;
+    memo->n_t_ = n_t;
+    memo->posture_ = posture;
+    memo->options_ = o;
+  }
+  IkRunMemo& runs = memo && sameBits(memo->p_t_.data(), p_t.data(), 3) &&
+                            sameBits(memo->n_t_.data(), n_t.data(), 3) &&
+                            sameBits(memo->posture_.data(), posture.data(), kDof) &&
+                            sameRunOptions(memo->options_, o)
+                        ? *memo
+                        : local;
 
   IkResult r;
   double best = std::numeric_limits<double>::infinity();
@@ -229,7 +264,31 @@ IkResult WamKinematics::solveIk(const Eigen::Vector3d& p_t, const Eigen::Vector3
     q = q.cwiseMax(lo).cwiseMin(hi);
     double e_p = 0.0, e_a = 0.0;
     ++r.starts;
-    const bool ok = runDls(p_t, n_t, posture, o, q, r.iterations, e_p, e_a);
+    const IkRunMemo::Run* known = nullptr;
+    for (int k = 0; k < runs.count_ && !known; ++k) {
+      if (sameBits(runs.runs_[k].start.data(), q.data(), kDof)) known = &runs.runs_[k];
+    }
+    bool ok = false;
+    if (known) {
+      ++runs.hits_;
+      q = known->q;
+      ok = known->converged;
+      r.iterations += known->iterations;
+      e_p = known->e_p;
+      e_a = known->e_a;
+    } else {
+      IkRunMemo::Run run;
+      run.start = q;
+      ok = runDls(p_t, n_t, posture, o, q, run.iterations, e_p, e_a);
+      r.iterations += run.iterations;
+      if (runs.count_ < IkRunMemo::kCapacity) {
+        run.q = q;
+        run.converged = ok;
+        run.e_p = e_p;
+        run.e_a = e_a;
+        runs.runs_[runs.count_++] = run;
+      }
+    }
     // Rank candidates by error in a common scale (1 mm ~ 1 mrad).
     const double score = e_p + e_a * 1.0;  // [m] + [rad] · 1 m/rad
     if (ok) {

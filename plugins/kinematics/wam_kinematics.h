@@ -76,6 +76,39 @@ struct IkResult {
   double angle_error_rad = 0.0;    ///< of the returned q
 };
 
+/// Single-start runs of the IK for one target, remembered across solveIk calls. A caller that
+/// solves the same target from several seeds (each call restarting from the same fixed
+/// sequence) passes one memo to all of them: a run from one start is a pure function of the
+/// start, the target, the posture and the options (all but `restarts`), so a start met again
+/// gives its earlier result, bit for bit, without iterating. The memo takes the target,
+/// posture and options of the first call that uses it; calls with other ones (compared
+/// bitwise) neither read nor write it. Fixed capacity (kCapacity runs; later ones are not
+/// kept), no allocation.
+class IkRunMemo {
+ public:
+  static constexpr int kCapacity = 16;
+  /// Runs looked up and found (diagnostics and tests).
+  int hits() const { return hits_; }
+  int size() const { return count_; }
+
+ private:
+  friend class WamKinematics;
+  struct Run {
+    Vector7d start = Vector7d::Zero();  // after clamping into the limits
+    Vector7d q = Vector7d::Zero();      // where the run ended
+    bool converged = false;
+    int iterations = 0;
+    double e_p = 0.0, e_a = 0.0;
+  };
+  bool bound_ = false;
+  Eigen::Vector3d p_t_ = Eigen::Vector3d::Zero(), n_t_ = Eigen::Vector3d::Zero();
+  Vector7d posture_ = Vector7d::Zero();
+  IkOptions options_;
+  std::array<Run, kCapacity> runs_{};
+  int count_ = 0;
+  int hits_ = 0;
+};
+
 /// FK, Jacobian and IK of the WAM + racket. Immutable after construction; all methods are
 /// const, allocation-free and safe to call from several threads.
 class WamKinematics {
@@ -107,11 +140,16 @@ class WamKinematics {
   /// @param n_W_target     racket normal target in W (normalised here; must be non-zero)
   /// @param q_seed_rad     first start
   /// @param[out] q_rad     the best configuration found (always within the limits)
+  /// @param memo           optional: runs of earlier calls for the same target (IkRunMemo);
+  ///                       the result is the same with or without it.
   /// @return convergence flag and the residual errors of `q_rad`.
   /// @throws std::invalid_argument if n_W_target is zero or a target is not finite.
+  /// A start equal to an earlier one of the same call (the seed is often the posture) is not
+  /// run again: it would repeat that run, so its result is reused (counted in `starts` and
+  /// `iterations` as if run).
   IkResult solveIk(const Eigen::Vector3d& p_W_target_m, const Eigen::Vector3d& n_W_target,
                    const Eigen::Ref<const Vector7d>& q_seed_rad, const IkOptions& options,
-                   Vector7d& q_rad) const;
+                   Vector7d& q_rad, IkRunMemo* memo = nullptr) const;
 
  private:
   // One DLS run from `q`; returns converged.

@@ -2,7 +2,9 @@
 
 #include <google/protobuf/text_format.h>
 
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "models/arm/arm_params.h"
@@ -164,6 +166,19 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   HitPlan h;
   const Vector7d first_seed = planned_ ? plan_.q_hit : rest_;
   bool out_of_reach = false;  // the IK converged from no seed
+  // Every attempt solves the IK for the same racket target, and attempt 0 has already run
+  // most of the starts the later ones would (HitPlanner::plan's extra seeds, the IK's fixed
+  // restarts): one memo of those runs serves them all, with the same results.
+  kinematics::IkRunMemo ik_memo;
+  // Hitting configurations whose strokes all failed in this call, and why: an attempt whose
+  // IK lands on one of them again (its seed converges to the same solution, or falls back
+  // on the same restart) would build and check the very same strokes.
+  struct Failed {
+    Vector7d q_hit;
+    std::string why;
+  };
+  std::array<Failed, 5> failed;
+  int n_failed = 0;
   for (int attempt = 0; attempt < 5 && !stroke; ++attempt) {
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
@@ -171,8 +186,8 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
                                      [this](const Vector7d& q) {
                                        return tableDistance(q, clearance_m_ + 0.05).distance_m;
                                      },
-                                     clearance_m_ + 0.03)
-                     : planner_.plan(t_hit, p, v, seed, speed_scale_);
+                                     clearance_m_ + 0.03, &ik_memo)
+                     : planner_.plan(t_hit, p, v, seed, speed_scale_, {}, 0.0, &ik_memo);
     if (!h.ok) {
       why = h.reason;
       if (attempt == 0 && h.reason.find("unreachable") == std::string::npos) break;
@@ -184,6 +199,16 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
         out_of_reach = true;
         break;
       }
+      continue;
+    }
+    const Failed* seen = nullptr;
+    for (int k = 0; k < n_failed && !seen; ++k) {
+      if (std::memcmp(failed[k].q_hit.data(), h.q_hit.data(), sizeof(double) * 7) == 0) {
+        seen = &failed[k];
+      }
+    }
+    if (seen) {
+      why = seen->why;
       continue;
     }
     for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
@@ -198,6 +223,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
                           });
       if (stroke) break;
     }
+    if (!stroke && n_failed < static_cast<int>(failed.size())) failed[n_failed++] = {h.q_hit, why};
     if (planned_) break;  // re-planning: keep to the committed swivel
   }
   if (!stroke) {

@@ -30,7 +30,7 @@ HitPlanner::HitPlanner(const proto::AnalyticPlayerConfig& config,
 HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
                          const Eigen::Vector3d& v_in, const Vector7d& q_seed,
                          double speed_scale, const Clearance& clearance,
-                         double wanted_m) const {
+                         double wanted_m, kinematics::IkRunMemo* ik_memo) const {
   HitPlan h;
   h.t_hit_s = t_hit_s;
   h.p_ball_W = p_ball;
@@ -67,7 +67,8 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
   kinematics::IkOptions o;
   o.posture = rest_;
   o.limit_margin_rad = cfg_.limit_margin_rad();
-  kinematics::IkResult ik = kin_.solveIk(h.p_racket_W, h.racket.n_W, q_seed, o, h.q_hit);
+  kinematics::IkResult ik =
+      kin_.solveIk(h.p_racket_W, h.racket.n_W, q_seed, o, h.q_hit, ik_memo);
   if (clearance && (!ik.converged || clearance(h.q_hit) < wanted_m)) {
     double best = ik.converged ? clearance(h.q_hit) : -std::numeric_limits<double>::infinity();
     // The IK's restarts after its seed (the posture, the middle of the limits, the fixed
@@ -82,7 +83,7 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
         Vector7d seed = rest_, q;
         seed[j] += turn;
         const kinematics::IkResult r =
-            kin_.solveIk(h.p_racket_W, h.racket.n_W, seed, o_seed_only, q);
+            kin_.solveIk(h.p_racket_W, h.racket.n_W, seed, o_seed_only, q, ik_memo);
         if (!r.converged) continue;
         const double c = clearance(q);
         if (c > best) {

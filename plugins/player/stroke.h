@@ -56,9 +56,12 @@ class HitPlanner {
   /// turned ±0.5 rad), and the converged solution with the largest clearance is taken: of
   /// the two redundant DoF of a racket position and normal, the elbow's swivel decides
   /// whether the upper arm hangs towards the table.
+  /// `ik_memo` (optional): IK runs shared by calls that plan the same ball with the same
+  /// speed_scale from different seeds (kinematics::IkRunMemo); the plan is the same with or
+  /// without it.
   HitPlan plan(double t_hit_s, const Eigen::Vector3d& p_ball_W, const Eigen::Vector3d& v_in_W,
                const Vector7d& q_seed, double speed_scale = 1.0, const Clearance& clearance = {},
-               double wanted_m = 0.0) const;
+               double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr) const;
 
   const kinematics::WamKinematics& kinematics() const { return kin_; }
   const proto::AnalyticPlayerConfig& config() const { return cfg_; }
