@@ -21,6 +21,12 @@ struct TableGuard::Impl {
     Eigen::Isometry3d X_LG;            // geometry frame in the link frame
     Eigen::Vector3d center_L;          // bounding-sphere centre (link frame)
     double bound_radius = 0.0;
+    // For the box bound: a capsule's (or sphere's) segment a_L..b_L and radius, or the
+    // racket cylinder's axis, radius and half thickness (link frame).
+    bool cylinder = false;
+    Eigen::Vector3d a_L = Eigen::Vector3d::Zero(), b_L = Eigen::Vector3d::Zero();
+    Eigen::Vector3d axis_L = Eigen::Vector3d::UnitZ();
+    double radius = 0.0, half_thickness = 0.0;
   };
   std::vector<Geometry> geoms;
   std::shared_ptr<fcl::Boxd> box;
@@ -31,6 +37,33 @@ struct TableGuard::Impl {
   double pointBox(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d d = (box_lo - p).cwiseMax(p - box_hi).cwiseMax(0.0);
     return d.norm();
+  }
+
+  // Distance between the geometry's axis-aligned bounding box in W and the table box: a
+  // lower bound on the geometry's distance (the box contains it). Per axis, the gap between
+  // the two intervals; a capsule is its segment's box grown by the radius (the Euclidean
+  // gap less the radius bounds every point of it); a cylinder of radius ρ and half
+  // thickness h about the unit axis n reaches ρ√(1 − n_a²) + h|n_a| from its centre along
+  // world axis a (its support function).
+  double boxBound(const Geometry& g, const Eigen::Isometry3d& X_WL) const {
+    Eigen::Vector3d lo, hi;
+    double grow = 0.0;
+    if (g.cylinder) {
+      const Eigen::Vector3d c = X_WL * g.center_L;
+      const Eigen::Vector3d n = X_WL.linear() * g.axis_L;
+      const Eigen::Vector3d e =
+          g.radius * (Eigen::Vector3d::Ones() - n.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt() +
+          g.half_thickness * n.cwiseAbs();
+      lo = c - e;
+      hi = c + e;
+    } else {
+      const Eigen::Vector3d a = X_WL * g.a_L, b = X_WL * g.b_L;
+      lo = a.cwiseMin(b);
+      hi = a.cwiseMax(b);
+      grow = g.radius;
+    }
+    const Eigen::Vector3d gap = (box_lo - hi).cwiseMax(lo - box_hi).cwiseMax(0.0);
+    return gap.norm() - grow;
   }
 
   double exact(const Geometry& g, const Eigen::Isometry3d& X_WL) const {
@@ -76,6 +109,9 @@ TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
       }
       g.center_L = 0.5 * (a + b);
       g.bound_radius = 0.5 * len + cap.radius_m();
+      g.a_L = a;
+      g.b_L = b;
+      g.radius = cap.radius_m();
       m.geoms.push_back(std::move(g));
     }
   }
@@ -96,6 +132,10 @@ TableGuard::TableGuard(const proto::ArmParams& p, const TableBox& t)
     g.shape = std::make_shared<fcl::Cylinderd>(r.radius_m(), r.thickness_m());
     g.center_L = g.X_LG.translation();
     g.bound_radius = std::hypot(r.radius_m(), 0.5 * r.thickness_m());
+    g.cylinder = true;
+    g.axis_L = n;
+    g.radius = r.radius_m();
+    g.half_thickness = 0.5 * r.thickness_m();
     m.geoms.push_back(std::move(g));
   }
   // Reach of joint j (it turns frame j+1 and everything after about the z axis of frame j,
@@ -186,6 +226,39 @@ TableDistance TableGuard::minDistance(const std::array<Eigen::Isometry3d, 8>& X_
     if (d < best.distance_m) best = TableDistance{d, k, true};
   }
   return best;
+}
+
+TableDistance TableGuard::checkClearance(const std::array<Eigen::Isometry3d, 8>& X_W,
+                                         double clear_m) const {
+  const Impl& m = *impl_;
+  TableDistance low;
+  low.distance_m = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < static_cast<int>(m.geoms.size()); ++k) {
+    const auto& g = m.geoms[k];
+    const Eigen::Isometry3d& X_WL = X_W[g.link];
+    // minDistance's own test first: a sphere bound above clear_m passes there as here.
+    double d = m.pointBox(X_WL * g.center_L) - g.bound_radius;
+    bool exact = false;
+    if (!(d > clear_m)) {
+      const double box = m.boxBound(g, X_WL) - kExactSpare_m;
+      if (box >= clear_m) {
+        d = std::max(d, box);
+      } else {
+        d = m.exact(g, X_WL);
+        exact = true;
+        // Too close: minDistance decides and says which geometry and how far, as before.
+        if (d < clear_m) return minDistance(X_W, clear_m);
+      }
+    }
+    if (d < low.distance_m) low = TableDistance{d, k, exact};
+  }
+  return low;
+}
+
+double TableGuard::boxLowerBound_m(const std::array<Eigen::Isometry3d, 8>& X_W,
+                                   int geometry) const {
+  const auto& g = impl_->geoms.at(geometry);
+  return impl_->boxBound(g, X_W[g.link]);
 }
 
 std::vector<double> TableGuard::allDistances(const std::array<Eigen::Isometry3d, 8>& X_W) const {

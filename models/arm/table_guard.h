@@ -78,6 +78,22 @@ class TableGuard {
   /// be reported as lower bounds.
   TableDistance minDistance(const std::array<Eigen::Isometry3d, 8>& X_W, double exact_below_m) const;
 
+  /// The verdict of minDistance(X_W, clear_m).distance_m >= clear_m with fewer exact
+  /// queries, for checks where only the verdict and a reusable lower bound matter (the
+  /// player's stroke checks). Before FCL, each geometry also gets the distance between its
+  /// axis-aligned bounding box in W and the table box (a capsule's segment AABB minus its
+  /// radius; the racket cylinder's exact AABB), a lower bound on its true distance that is
+  /// much tighter than the bounding sphere for long links; a geometry whose box bound is
+  /// ≥ clear_m + kExactSpare_m passes without FCL (FCL is ≈1e-7 m accurate, so it would
+  /// pass it too).
+  /// @return if some geometry is closer than clear_m: exactly minDistance(X_W, clear_m);
+  ///         else a lower bound ≥ clear_m on the distance (not necessarily minDistance's).
+  TableDistance checkClearance(const std::array<Eigen::Isometry3d, 8>& X_W, double clear_m) const;
+  static constexpr double kExactSpare_m = 1e-6;
+
+  /// The box lower bound of checkClearance for one geometry (tests): ≤ its exact distance.
+  double boxLowerBound_m(const std::array<Eigen::Isometry3d, 8>& X_W, int geometry) const;
+
   /// An upper bound on how far any point of any geometry moves when the joints move by
   /// dq (rad), from any configuration: Σ_j R_j |dq_j|, R_j the largest distance from joint
   /// j's axis any point distal to it can have (the DH offsets down the chain plus the

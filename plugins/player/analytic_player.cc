@@ -47,9 +47,11 @@ bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why, ClearRef&
       last.distance_m - guard_->displacementBound_m(q - last.q) >= clearance_m_ + 1e-6) {
     return true;
   }
-  // Only the verdict at clearance_m_ matters: minDistance with exact_below = clearance
-  // returns the true minimum whenever it is below it, and a lower bound ≥ it otherwise.
-  const arm::TableDistance d = tableDistance(q, clearance_m_);
+  // Only the verdict at clearance_m_ matters: checkClearance returns minDistance's true
+  // minimum whenever it is below it, and a lower bound ≥ it otherwise.
+  std::array<Eigen::Isometry3d, 8> X;
+  chain_.frames(q, X);
+  const arm::TableDistance d = guard_->checkClearance(X, clearance_m_);
   last.have = true;
   last.q = q;
   last.distance_m = d.distance_m;

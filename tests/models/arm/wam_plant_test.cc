@@ -186,6 +186,51 @@ TEST(TableGuard, DisplacementBoundCoversEveryDistanceChange) {
   EXPECT_GT(moved, 100);   // the moves did change the distances
 }
 
+// The box bound of checkClearance is a lower bound on every geometry's exact distance, and
+// checkClearance gives minDistance's verdict (and, when a geometry is too close, its very
+// result) at clearances around the player's, over configurations across the joint space.
+TEST(TableGuard, CheckClearanceNeverPassesAConfigurationMinDistanceFails) {
+  proto::World w;
+  w.set_base_height_m(1.67);
+  w.mutable_table()->set_distance_m(0.3);
+  w.mutable_table()->set_height_m(0.76);
+  const TableGuard guard(wam7wParams(), tableBoxFromWorld(w));
+  const DhChain chain(wam7wParams());
+  std::mt19937_64 rng(7);
+  int passed = 0, failed = 0, skipped_by_box = 0;
+  for (int n = 0; n < 1500; ++n) {
+    const Vector7d q = randomQ(rng);
+    std::array<Eigen::Isometry3d, 8> X;
+    chain.frames(q, X);
+    const auto all = guard.allDistances(X);
+    const double exact_min = *std::min_element(all.begin(), all.end());
+    for (int g = 0; g < guard.geometryCount(); ++g) {
+      // GJK is ≈1e-7 accurate (engine.md §2.3).
+      EXPECT_LE(guard.boxLowerBound_m(X, g), all[g] + 1e-7) << guard.geometryName(g);
+    }
+    for (double clear : {0.0, 0.05, 0.055, 0.2}) {
+      const TableDistance ref = guard.minDistance(X, clear);
+      const TableDistance d = guard.checkClearance(X, clear);
+      ASSERT_EQ(d.distance_m >= clear, ref.distance_m >= clear) << "clearance " << clear;
+      if (ref.distance_m < clear) {
+        ++failed;
+        EXPECT_EQ(d.distance_m, ref.distance_m);
+        EXPECT_EQ(d.geometry, ref.geometry);
+        EXPECT_EQ(d.exact, ref.exact);
+      } else {
+        ++passed;
+        EXPECT_LE(d.distance_m, exact_min + 1e-7);  // still a lower bound to reuse
+        // minDistance needed FCL for its nearest geometry; checkClearance did not.
+        if (ref.exact && !d.exact) ++skipped_by_box;
+      }
+    }
+  }
+  // Both verdicts occur, and the box bound did decide some configurations.
+  EXPECT_GT(failed, 300);
+  EXPECT_GT(passed, 300);
+  EXPECT_GT(skipped_by_box, 50);  // 145 of 1500 x 4 with this seed
+}
+
 TEST(WamPlant, FixedStepMustDivideThePeriod) {
   PlantOptions o;
   o.fixed_step_s = 0.0015;
