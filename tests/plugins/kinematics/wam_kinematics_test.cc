@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "models/arm/arm_params.h"
@@ -154,6 +155,95 @@ TEST(WamKinematics, IkReaches1000RandomHittingPosesWithin1mmAnd1Degree) {
   EXPECT_EQ(solved, 1000) << "worst position error " << worst_p << " m, angle " << worst_a
                           << " rad, most starts " << worst_starts << ", mean iterations "
                           << total_iterations / 1000.0;
+}
+
+bool sameBits(const Vector7d& a, const Vector7d& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * kDof) == 0;
+}
+
+void expectSameResult(const IkResult& a, const Vector7d& qa, const IkResult& b,
+                      const Vector7d& qb) {
+  EXPECT_TRUE(sameBits(qa, qb));
+  EXPECT_EQ(a.converged, b.converged);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.starts, b.starts);
+  EXPECT_EQ(a.position_error_m, b.position_error_m);
+  EXPECT_EQ(a.angle_error_rad, b.angle_error_rad);
+}
+
+// The memo of single-start runs (IkRunMemo), as the player uses it: one target solved from
+// the rest posture and from the rest posture with joint 1 or 3 turned ±0.5 rad, with and
+// without restarts. Every result equals the one solved without a memo, bit for bit,
+// whether the target is reachable or not; the memo is used (later seeds reuse the fixed
+// restarts), and a memo made for another target is left alone.
+TEST(WamKinematics, IkRunMemoGivesTheSameResultsBitForBit) {
+  const WamKinematicParams p = nominal();
+  const WamKinematics k(p);
+  Vector7d q_rest;
+  for (int i = 0; i < kDof; ++i) q_rest[i] = arm::wam7wParams().rest_q_rad(i);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> far(-0.6, 0.6);
+  IkOptions o;
+  o.posture = q_rest;
+  int hits = 0, unconverged = 0;
+  for (int n = 0; n < 60; ++n) {
+    // Reachable targets (a random configuration's racket pose) and, every third one, the
+    // same pushed up to 0.6 m away (often out of reach).
+    const Eigen::Isometry3d X = k.racketPose(randomQ(rng, p, 0.05));
+    Eigen::Vector3d t = X.translation();
+    if (n % 3 == 0) t += Eigen::Vector3d(far(rng), far(rng), far(rng));
+    const Eigen::Vector3d normal = X.linear().col(2);
+    IkRunMemo memo;
+    for (int restarts : {8, 0}) {
+      o.restarts = restarts;
+      for (int j : {-1, 0, 2}) {
+        for (double turn : {-0.5, 0.5}) {
+          if (j < 0 && turn > 0) continue;
+          Vector7d seed = q_rest;
+          if (j >= 0) seed[j] += turn;
+          Vector7d q_plain, q_memo;
+          const IkResult plain = k.solveIk(t, normal, seed, o, q_plain);
+          const IkResult with = k.solveIk(t, normal, seed, o, q_memo, &memo);
+          expectSameResult(plain, q_plain, with, q_memo);
+          if (!plain.converged) ++unconverged;
+        }
+      }
+    }
+    hits += memo.hits();
+    // Another target: the memo is not consulted and the result is unchanged.
+    const int before = memo.hits();
+    o.restarts = 8;
+    Vector7d q_plain, q_memo;
+    const Eigen::Vector3d other = t + Eigen::Vector3d(0.01, 0.0, 0.0);
+    const IkResult plain = k.solveIk(other, normal, q_rest, o, q_plain);
+    const IkResult with = k.solveIk(other, normal, q_rest, o, q_memo, &memo);
+    expectSameResult(plain, q_plain, with, q_memo);
+    EXPECT_EQ(memo.hits(), before);
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_GT(unconverged, 5);  // the out-of-reach side was exercised
+}
+
+// A start equal to an earlier one in the same call (the seed is the posture, the first
+// restart) is not run again, yet counts as run: out of reach, every start of the call
+// uses all its iterations.
+TEST(WamKinematics, IkRepeatedStartCountsAsRunWithoutRunning) {
+  const WamKinematics k(nominal());
+  Vector7d q_rest;
+  for (int i = 0; i < kDof; ++i) q_rest[i] = arm::wam7wParams().rest_q_rad(i);
+  IkOptions o;
+  o.posture = q_rest;
+  o.restarts = 2;
+  o.max_iterations = 50;
+  IkRunMemo memo;
+  Vector7d q;
+  const IkResult r = k.solveIk(Eigen::Vector3d(5.0, 0.0, 0.0), Eigen::Vector3d::UnitZ(), q_rest,
+                               o, q, &memo);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.starts, 3);
+  EXPECT_EQ(r.iterations, 3 * o.max_iterations);
+  EXPECT_EQ(memo.hits(), 1);  // the posture start, reused from the seed's run
+  EXPECT_EQ(memo.size(), 2);  // two runs made: the seed (= posture) and the middle
 }
 
 TEST(WamKinematics, IkKeepsJointsInsideTheLimitsWhenTheTargetIsOutOfReach) {

@@ -1,6 +1,9 @@
 // The hitting plan in joint space and the staged quintic stroke.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+
 #include "models/arm/arm_params.h"
 #include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/player/stroke.h"
@@ -49,6 +52,39 @@ TEST(HitPlanner, UnreachableBallIsRefusedWithAReason) {
   const HitPlan h = f.planner().plan(1.0, {1.6, 0.0, -0.45}, {0.0, 3.6, 0.4}, f.rest);
   EXPECT_FALSE(h.ok);
   EXPECT_NE(h.reason.find("unreachable"), std::string::npos) << h.reason;
+}
+
+// The player's sequence of plans for one ball (the first with a clearance that asks for
+// every extra seed, then the rest posture with joint 1 or 3 turned ±0.5 rad) sharing one IK
+// memo: each plan is the one made without it, bit for bit, reachable or not.
+TEST(HitPlanner, PlansSharingAnIkMemoAreTheSameBitForBit) {
+  Fixture f;
+  const HitPlanner planner = f.planner();
+  // Any deterministic clearance; `wanted` above it everywhere makes plan try every seed.
+  const HitPlanner::Clearance clearance = [](const Vector7d& q) { return std::cos(q[1] + q[3]); };
+  int ok = 0, refused = 0;
+  for (double x = -0.6; x <= 1.21; x += 0.6) {
+    for (double z = -0.75; z <= -0.24; z += 0.25) {
+      const Eigen::Vector3d p(x, 0.0, z), v(-0.3, 3.6, 0.4);
+      kinematics::IkRunMemo memo;
+      for (int attempt = 0; attempt < 5; ++attempt) {
+        Vector7d seed = f.rest;
+        if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
+        const HitPlan a = attempt == 0 ? planner.plan(1.0, p, v, seed, 1.0, clearance, 2.0)
+                                       : planner.plan(1.0, p, v, seed);
+        const HitPlan b = attempt == 0 ? planner.plan(1.0, p, v, seed, 1.0, clearance, 2.0, &memo)
+                                       : planner.plan(1.0, p, v, seed, 1.0, {}, 0.0, &memo);
+        EXPECT_EQ(a.ok, b.ok);
+        EXPECT_EQ(a.reason, b.reason);
+        EXPECT_EQ(std::memcmp(a.q_hit.data(), b.q_hit.data(), sizeof(double) * 7), 0);
+        EXPECT_EQ(std::memcmp(a.qd_hit.data(), b.qd_hit.data(), sizeof(double) * 7), 0);
+        ++(a.ok ? ok : refused);
+      }
+      EXPECT_GT(memo.hits(), 0);
+    }
+  }
+  EXPECT_GT(ok, 10);
+  EXPECT_GT(refused, 10);
 }
 
 TEST(StrokeTrajectory, StagesJoinSmoothlyAndHitAsPlanned) {
