@@ -10,6 +10,9 @@
 //                               60 Hz, ball_ekf, analytic_player, arm, landing_map, tracer
 //   BM_FullDefault_SimbodyArm   the same with `arm { dynamics: SIMBODY }` (the arm's dynamics
 //                               from Simbody instead of the default Eigen chain)
+//   BM_FullDefault_AllTrials    the whole default run, all 100 trials (`ttsim run`'s study,
+//                               without its output files): issue 6's figure is this one's
+//                               x_realtime, the average trial of the default run
 // Figures, on this thread's CPU time (the cost on one core, whatever else runs):
 //   x_realtime         simulated seconds per CPU second
 //   ms_per_trial       CPU milliseconds per trial
@@ -19,11 +22,13 @@
 //   sim_s_per_trial    simulated seconds per trial (trials with a return last longer)
 //   vs_simbody_arm     CPU time per trial / that of BM_FullDefault_SimbodyArm's scenario,
 //                      timed in the same run (best of 3): the Eigen arm's saving
-// The first kTrials trials are cheaper than the study's average: over the default run's 100
-// trials the player's IK (restarts on balls it cannot reach) is ~47 % of the instructions
-// (callgrind, Eigen arm; 69 % before the IK's one-pass/Cholesky loop and the player's skipped
-// hopeless restarts), so `ttsim run` costs more per simulated second than BM_FullDefault
-// shows (~1.9x when measured: the default run at ~84x real time against BM_FullDefault's ~158x).
+// The first kTrials trials are cheaper than the study's average (later trials bring more balls
+// the player works hard on and cannot play), so the 10-trial figures flatter the default run;
+// BM_FullDefault_AllTrials runs all of it. Where the default run's time goes (callgrind, Eigen
+// arm, after the IK run memo and the box-bounded stroke checks: 13.1 G instructions, from
+// 18.4 G): the player's IK ~36 % (mostly DLS runs from seeds that do not converge, 300
+// iterations each), the ball (CVODE) ~18 %, the stroke checks ~11 % (the link frames, then
+// FCL), the arm's control ticks ~10 %, the EKF and the rest below that.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -69,10 +74,11 @@ struct Run {
   double success = 0.0;
 };
 
-Run runOnce(const LoadedScenario& sc) {
+// `trials` = 0: the whole study.
+Run runOnce(const LoadedScenario& sc, std::uint32_t trials = kTrials) {
   StudyOptions o;
   o.seed = 1;
-  o.max_trials = kTrials;
+  o.max_trials = trials;
   const double t0 = threadCpu_s();
   const StudyResult r = runStudy(sc, app::simulationBuilder(), o);
   Run out;
@@ -142,6 +148,29 @@ void bench(benchmark::State& state, const char* text) {
   state.counters["success_rate"] = success;
 }
 
+// The whole default run, all its trials per iteration (as `ttsim run` with no arguments).
+void BM_FullDefault_AllTrials(benchmark::State& state) {
+  const double base = baselinePerTrial_s();
+  const LoadedScenario& sc = scenario(nullptr);
+  const std::uint32_t trials = planTrials(sc.scenario, 0).size();
+  double cpu = 0.0, sim = 0.0, success = 0.0;
+  int n = 0;
+  for (auto _ : state) {
+    const Run r = runOnce(sc, 0);
+    cpu += r.cpu_s;
+    sim += r.sim_s;
+    success = r.success;
+    ++n;
+  }
+  const double per_trial = cpu / (n * trials);
+  state.counters["x_realtime"] = sim / cpu;
+  state.counters["ms_per_trial"] = 1e3 * per_trial;
+  state.counters["vs_baseline"] = per_trial / base;
+  state.counters["sim_s_per_trial"] = sim / (n * trials);
+  state.counters["trials"] = trials;
+  state.counters["success_rate"] = success;
+}
+
 void BM_Baseline_OracleNoPlayer(benchmark::State& s) { bench(s, kBaseline); }
 void BM_OraclePlayer(benchmark::State& s) { bench(s, kOraclePlayer); }
 void BM_FullDefault(benchmark::State& s) { bench(s, nullptr); }
@@ -150,6 +179,7 @@ BENCHMARK(BM_Baseline_OracleNoPlayer)->Unit(benchmark::kMillisecond)->MinTime(1.
 BENCHMARK(BM_OraclePlayer)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_FullDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_FullDefault_SimbodyArm)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_FullDefault_AllTrials)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace ttsim
