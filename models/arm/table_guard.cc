@@ -194,14 +194,30 @@ DhChain::DhChain(const proto::ArmParams& p) {
 
 void DhChain::frames(const Eigen::Matrix<double, 7, 1>& q,
                      std::array<Eigen::Isometry3d, 8>& X_W) const {
-  // X_{i-1,i} = Rz(θ) Tz(d) Tx(a) Rx(α).
+  // X_{i-1,i} = Rz(θ) Tz(d) Tx(a) Rx(α), X_W[i+1] = X_W[i] X_{i,i+1}. The product is written
+  // out on the 4x4 storage (the guard and racketAt call this ~600k times in a default run):
+  // the same products and sums, in the order Eigen's Isometry3d product evaluates them
+  // (rows 0-1 as ((p0 x0 + p1 x1) + p2 x2), row 2 as p0 x0 + (p1 x1 + p2 x2)), so the frames
+  // are the same bit for bit (tests/models/arm: DhChainMatchesTheIsometryProductBitForBit).
   X_W[0] = X_W0_;
   for (int i = 0; i < 7; ++i) {
     const double th = q[i] + offset_[i], ct = std::cos(th), st = std::sin(th);
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.linear() << ct, -st * ca_[i], st * sa_[i], st, ct * ca_[i], -ct * sa_[i], 0.0, sa_[i], ca_[i];
-    X.translation() << a_[i] * ct, a_[i] * st, d_[i];
-    X_W[i + 1] = X_W[i] * X;
+    const double ca = ca_[i], sa = sa_[i];
+    const double X[3][3] = {{ct, -st * ca, st * sa}, {st, ct * ca, -ct * sa}, {0.0, sa, ca}};
+    const double t[3] = {a_[i] * ct, a_[i] * st, d_[i]};
+    const Eigen::Matrix4d& P = X_W[i].matrix();
+    Eigen::Matrix4d& R = X_W[i + 1].matrix();
+    for (int j = 0; j < 3; ++j) {
+      for (int r = 0; r < 2; ++r) {
+        R(r, j) = (P(r, 0) * X[0][j] + P(r, 1) * X[1][j]) + P(r, 2) * X[2][j];
+      }
+      R(2, j) = P(2, 0) * X[0][j] + (P(2, 1) * X[1][j] + P(2, 2) * X[2][j]);
+    }
+    for (int r = 0; r < 2; ++r) {
+      R(r, 3) = ((P(r, 0) * t[0] + P(r, 1) * t[1]) + P(r, 2) * t[2]) + P(r, 3);
+    }
+    R(2, 3) = (P(2, 0) * t[0] + (P(2, 1) * t[1] + P(2, 2) * t[2])) + P(2, 3);
+    R.row(3) << 0.0, 0.0, 0.0, 1.0;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
 
 #include "models/arm/arm_params.h"
@@ -229,6 +230,36 @@ TEST(TableGuard, CheckClearanceNeverPassesAConfigurationMinDistanceFails) {
   EXPECT_GT(failed, 300);
   EXPECT_GT(passed, 300);
   EXPECT_GT(skipped_by_box, 50);  // 145 of 1500 x 4 with this seed
+}
+
+// DhChain writes the frame products out by hand; they are Eigen's Isometry3d products of the
+// DH transforms, bit for bit (so the guard's distances did not move by a rounding error).
+TEST(TableGuard, DhChainMatchesTheIsometryProductBitForBit) {
+  const auto& p = wam7wParams();
+  const DhChain chain(p);
+  std::mt19937_64 rng(9);
+  for (int n = 0; n < 20000; ++n) {
+    const Vector7d q = randomQ(rng);
+    std::array<Eigen::Isometry3d, 8> X, Y;
+    chain.frames(q, X);
+    const Eigen::Quaterniond q_base(p.base_qw(), p.base_qx(), p.base_qy(), p.base_qz());
+    Y[0] = Eigen::Isometry3d::Identity();
+    Y[0].linear() = q_base.toRotationMatrix();
+    Y[0].translation() = Y[0].linear() * Eigen::Vector3d(0.0, 0.0, p.base_to_shoulder_m());
+    for (int i = 0; i < 7; ++i) {
+      const auto& j = p.joint(i);
+      const double ca = std::cos(j.dh_alpha_rad()), sa = std::sin(j.dh_alpha_rad());
+      const double th = q[i] + j.dh_theta_offset_rad(), ct = std::cos(th), st = std::sin(th);
+      Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+      D.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+      D.translation() << j.dh_a_m() * ct, j.dh_a_m() * st, j.dh_d_m();
+      Y[i + 1] = Y[i] * D;
+    }
+    for (int i = 0; i < 8; ++i) {
+      ASSERT_EQ(std::memcmp(X[i].data(), Y[i].data(), sizeof(double) * 16), 0)
+          << "frame " << i << " at sample " << n;
+    }
+  }
 }
 
 TEST(WamPlant, FixedStepMustDivideThePeriod) {
