@@ -25,10 +25,11 @@
 // The first kTrials trials are cheaper than the study's average (later trials bring more balls
 // the player works hard on and cannot play), so the 10-trial figures flatter the default run;
 // BM_FullDefault_AllTrials runs all of it. Where the default run's time goes (callgrind, Eigen
-// arm, after the IK run memo and the box-bounded stroke checks: 13.1 G instructions, from
-// 18.4 G): the player's IK ~36 % (mostly DLS runs from seeds that do not converge, 300
-// iterations each), the ball (CVODE) ~18 %, the stroke checks ~11 % (the link frames, then
-// FCL), the arm's control ticks ~10 %, the EKF and the rest below that.
+// arm, after the IK run memo, the box-bounded stroke checks and the written-out DhChain
+// products: 12.5 G instructions, from 18.4 G): the player's IK ~38 % (mostly DLS runs from
+// seeds that do not converge, 300 iterations each), the ball (CVODE and its racket queries)
+// ~17 %, the stroke checks ~9 % (the link frames, then FCL), the arm's control ticks ~10 %
+// (its own table guard ~8 %), the EKF and the rest below that.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
