@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
 
 #include "models/arm/arm_params.h"
@@ -184,6 +185,81 @@ TEST(TableGuard, DisplacementBoundCoversEveryDistanceChange) {
     }
   }
   EXPECT_GT(moved, 100);   // the moves did change the distances
+}
+
+// The box bound of checkClearance is a lower bound on every geometry's exact distance, and
+// checkClearance gives minDistance's verdict (and, when a geometry is too close, its very
+// result) at clearances around the player's, over configurations across the joint space.
+TEST(TableGuard, CheckClearanceNeverPassesAConfigurationMinDistanceFails) {
+  proto::World w;
+  w.set_base_height_m(1.67);
+  w.mutable_table()->set_distance_m(0.3);
+  w.mutable_table()->set_height_m(0.76);
+  const TableGuard guard(wam7wParams(), tableBoxFromWorld(w));
+  const DhChain chain(wam7wParams());
+  std::mt19937_64 rng(7);
+  int passed = 0, failed = 0, skipped_by_box = 0;
+  for (int n = 0; n < 1500; ++n) {
+    const Vector7d q = randomQ(rng);
+    std::array<Eigen::Isometry3d, 8> X;
+    chain.frames(q, X);
+    const auto all = guard.allDistances(X);
+    const double exact_min = *std::min_element(all.begin(), all.end());
+    for (int g = 0; g < guard.geometryCount(); ++g) {
+      // GJK is ≈1e-7 accurate (engine.md §2.3).
+      EXPECT_LE(guard.boxLowerBound_m(X, g), all[g] + 1e-7) << guard.geometryName(g);
+    }
+    for (double clear : {0.0, 0.05, 0.055, 0.2}) {
+      const TableDistance ref = guard.minDistance(X, clear);
+      const TableDistance d = guard.checkClearance(X, clear);
+      ASSERT_EQ(d.distance_m >= clear, ref.distance_m >= clear) << "clearance " << clear;
+      if (ref.distance_m < clear) {
+        ++failed;
+        EXPECT_EQ(d.distance_m, ref.distance_m);
+        EXPECT_EQ(d.geometry, ref.geometry);
+        EXPECT_EQ(d.exact, ref.exact);
+      } else {
+        ++passed;
+        EXPECT_LE(d.distance_m, exact_min + 1e-7);  // still a lower bound to reuse
+        // minDistance needed FCL for its nearest geometry; checkClearance did not.
+        if (ref.exact && !d.exact) ++skipped_by_box;
+      }
+    }
+  }
+  // Both verdicts occur, and the box bound did decide some configurations.
+  EXPECT_GT(failed, 300);
+  EXPECT_GT(passed, 300);
+  EXPECT_GT(skipped_by_box, 50);  // 145 of 1500 x 4 with this seed
+}
+
+// DhChain writes the frame products out by hand; they are Eigen's Isometry3d products of the
+// DH transforms, bit for bit (so the guard's distances did not move by a rounding error).
+TEST(TableGuard, DhChainMatchesTheIsometryProductBitForBit) {
+  const auto& p = wam7wParams();
+  const DhChain chain(p);
+  std::mt19937_64 rng(9);
+  for (int n = 0; n < 20000; ++n) {
+    const Vector7d q = randomQ(rng);
+    std::array<Eigen::Isometry3d, 8> X, Y;
+    chain.frames(q, X);
+    const Eigen::Quaterniond q_base(p.base_qw(), p.base_qx(), p.base_qy(), p.base_qz());
+    Y[0] = Eigen::Isometry3d::Identity();
+    Y[0].linear() = q_base.toRotationMatrix();
+    Y[0].translation() = Y[0].linear() * Eigen::Vector3d(0.0, 0.0, p.base_to_shoulder_m());
+    for (int i = 0; i < 7; ++i) {
+      const auto& j = p.joint(i);
+      const double ca = std::cos(j.dh_alpha_rad()), sa = std::sin(j.dh_alpha_rad());
+      const double th = q[i] + j.dh_theta_offset_rad(), ct = std::cos(th), st = std::sin(th);
+      Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+      D.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+      D.translation() << j.dh_a_m() * ct, j.dh_a_m() * st, j.dh_d_m();
+      Y[i + 1] = Y[i] * D;
+    }
+    for (int i = 0; i < 8; ++i) {
+      ASSERT_EQ(std::memcmp(X[i].data(), Y[i].data(), sizeof(double) * 16), 0)
+          << "frame " << i << " at sample " << n;
+    }
+  }
 }
 
 TEST(WamPlant, FixedStepMustDivideThePeriod) {
