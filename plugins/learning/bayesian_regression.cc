@@ -1,6 +1,7 @@
 #include "plugins/learning/bayesian_regression.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -78,6 +79,31 @@ void BayesianRegression::update(const Eigen::Ref<const Eigen::VectorXd>& phi, do
 
 void BayesianRegression::solve() {
   mean_ = precision_.llt().solve(information_);
+}
+
+double BayesianRegression::predictiveStd(const Eigen::Ref<const Eigen::VectorXd>& phi) const {
+  if (phi.size() != mean_.size()) {
+    throw std::invalid_argument("regression phi: expected " + std::to_string(mean_.size()) +
+                                ", got " + std::to_string(phi.size()));
+  }
+  return std::sqrt(std::max(0.0, phi.dot(precision_.llt().solve(phi))));
+}
+
+void BayesianRegression::sample(RngStream& rng, double scale,
+                                Eigen::Ref<Eigen::VectorXd> theta) const {
+  if (theta.size() != mean_.size()) {
+    throw std::invalid_argument("regression sample: expected " + std::to_string(mean_.size()) +
+                                " entries, got " + std::to_string(theta.size()));
+  }
+  if (!(scale >= 0.0) || !std::isfinite(scale)) {
+    throw std::invalid_argument("regression sample scale: expected a finite value >= 0, got " +
+                                std::to_string(scale));
+  }
+  Eigen::VectorXd z(mean_.size());
+  for (Eigen::Index k = 0; k < z.size(); ++k) z(k) = rng.normal();
+  const Eigen::LLT<Eigen::MatrixXd> llt(precision_);
+  llt.matrixU().solveInPlace(z);  // U = Lᵀ: z ← L⁻ᵀz
+  theta = mean_ + scale * z;
 }
 
 Eigen::MatrixXd BayesianRegression::covariance() const {

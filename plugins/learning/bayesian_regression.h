@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "engine/rng.h"
+
 namespace ttsim::learning {
 
 class BayesianRegression {
@@ -35,6 +37,16 @@ class BayesianRegression {
   void update(const Eigen::Ref<const Eigen::VectorXd>& phi, double weight, double target);
 
   double predict(const Eigen::Ref<const Eigen::VectorXd>& phi) const { return mean_.dot(phi); }
+  // Standard deviation of θᵀφ under the posterior, sqrt(φᵀVφ) (the UCB bonus per unit scale).
+  // \throws std::invalid_argument on size.
+  double predictiveStd(const Eigen::Ref<const Eigen::VectorXd>& phi) const;
+  // One draw θ̃ ~ N(θ, s² V) from `rng` (s = scale >= 0) into `theta` (size p): Thompson
+  // sampling's parameter draw. With P = LLᵀ (Cholesky of the precision), θ̃ = θ + s L⁻ᵀz for
+  // z ~ N(0, I), whose covariance is s² L⁻ᵀL⁻¹ = s² P⁻¹ = s² V. Exactly p normal draws.
+  // A scale s is the posterior of the same data under the prior and noise precisions α/s²
+  // and β/s² (same mean): a noise level s times the configured one.
+  // \throws std::invalid_argument on size or a negative / non-finite scale.
+  void sample(RngStream& rng, double scale, Eigen::Ref<Eigen::VectorXd> theta) const;
   const Eigen::VectorXd& mean() const { return mean_; }                // θ
   Eigen::MatrixXd covariance() const;                                  // V = P⁻¹
   const Eigen::MatrixXd& precision() const { return precision_; }      // P
