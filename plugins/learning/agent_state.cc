@@ -149,6 +149,19 @@ BayesianRegression regressionFromProto(const proto::BayesianRegressionState& s) 
   });
 }
 
+GatingExploration explorationFromProto(proto::GatingExploration e) {
+  switch (e) {
+    case proto::GATING_EXPLORATION_NONE:
+      return GatingExploration::kNone;
+    case proto::GATING_EXPLORATION_THOMPSON:
+      return GatingExploration::kThompson;
+    case proto::GATING_EXPLORATION_UCB:
+      return GatingExploration::kUcb;
+  }
+  throw std::invalid_argument("gating exploration = " + std::to_string(static_cast<int>(e)) +
+                              ": expected NONE, THOMPSON or UCB");
+}
+
 proto::GatingState toProto(const GatingNetwork& g) {
   proto::GatingState out;
   const GatingConfig& c = g.config();
@@ -163,6 +176,8 @@ proto::GatingState toProto(const GatingNetwork& g) {
   cfg->set_prune_min_observations(c.prune_min_observations);
   cfg->set_bias_feature(c.bias_feature);
   cfg->set_fixed_locality(c.fixed_locality);
+  cfg->set_exploration(static_cast<proto::GatingExploration>(c.exploration));
+  cfg->set_exploration_scale(c.exploration_scale);
   out.set_dim(static_cast<unsigned>(g.dim()));
   for (int i = 0; i < g.size(); ++i) {
     for (int m = 0; m < g.dim(); ++m) out.add_centre(g.centres()(i, m));
@@ -188,6 +203,8 @@ GatingConfig gatingConfigFromProto(const proto::GatingConfigProto& cfg) {
   c.prune_min_observations = cfg.prune_min_observations();
   c.bias_feature = cfg.bias_feature();
   c.fixed_locality = cfg.fixed_locality();
+  c.exploration = explorationFromProto(cfg.exploration());
+  c.exploration_scale = cfg.exploration_scale();
   return c;
 }
 

@@ -24,6 +24,9 @@ Crkr crkrFromProto(const proto::CrkrState& state);
 proto::BayesianRegressionState toProto(const BayesianRegression& regression);
 BayesianRegression regressionFromProto(const proto::BayesianRegressionState& state);
 
+// \throws std::invalid_argument for a value that is not a GatingExploration.
+GatingExploration explorationFromProto(proto::GatingExploration e);
+
 proto::GatingState toProto(const GatingNetwork& gating);
 GatingNetwork gatingFromProto(const proto::GatingState& state);
 

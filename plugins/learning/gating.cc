@@ -37,6 +37,27 @@ void GatingConfig::validate(int dim) const {
   require(std::isfinite(locality_gain), "locality_gain", locality_gain, "a finite value");
   require(prune_ratio > 0.0 && prune_ratio < 1.0, "prune_ratio", prune_ratio, "a value in (0, 1)");
   require(prune_decay >= 0.0 && prune_decay < 1.0, "prune_decay", prune_decay, "a value in [0, 1)");
+  require(exploration_scale >= 0.0 && std::isfinite(exploration_scale), "exploration_scale",
+          exploration_scale, "a finite value >= 0");
+}
+
+Eigen::VectorXd fittedLengthScale(const Eigen::Ref<const Eigen::MatrixXd>& centres, double factor,
+                                  const Eigen::Ref<const Eigen::VectorXd>& fallback) {
+  if (fallback.size() != centres.cols()) {
+    throw std::invalid_argument("fitted length scale: expected " + std::to_string(centres.cols()) +
+                                " fallback widths, got " + std::to_string(fallback.size()));
+  }
+  require(factor > 0.0 && std::isfinite(factor), "length_scale_fit", factor, "a finite value > 0");
+  Eigen::VectorXd ell = fallback;
+  const auto n = centres.rows();
+  if (n < 2) return ell;
+  for (Eigen::Index m = 0; m < centres.cols(); ++m) {
+    const double mean = centres.col(m).mean();
+    const double sd =
+        std::sqrt((centres.col(m).array() - mean).square().sum() / static_cast<double>(n - 1));
+    if (sd > 0.0) ell(m) = factor * sd;
+  }
+  return ell;
 }
 
 GatingNetwork::GatingNetwork(GatingConfig config, Eigen::MatrixXd centres)
@@ -103,12 +124,57 @@ void GatingNetwork::features(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
+double GatingNetwork::scoreWith(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                                const Eigen::Ref<const Eigen::VectorXd>& phi) const {
+  const double learned = theta.dot(phi);
+  if (!config_.fixed_locality) return learned;
+  return config_.locality_gain * phi(featureCount() - 1) + learned;
+}
+
 double GatingNetwork::score(int i, const Eigen::Ref<const Eigen::VectorXd>& x) const {
   Features phi(featureCount());
   features(i, x, phi);
-  const double learned = theta_[static_cast<std::size_t>(i)].predict(phi);
-  if (!config_.fixed_locality) return learned;
-  return config_.locality_gain * phi(featureCount() - 1) + learned;
+  return scoreWith(theta_[static_cast<std::size_t>(i)].mean(), phi);
+}
+
+void GatingNetwork::normalise(Eigen::Ref<Eigen::VectorXd> gamma) const {
+  // Eq. 2 with ξ = 1/Σ exp(s_j): exp(s_i − top)/Σ exp(s_j − top).
+  const double top = gamma.maxCoeff();
+  double sum = 0.0;
+  for (int i = 0; i < size(); ++i) {
+    gamma(i) = pruned(i) ? 0.0 : std::exp(gamma(i) - top);
+    sum += gamma(i);
+  }
+  gamma /= sum;
+}
+
+void GatingNetwork::exploringWeights(const Eigen::Ref<const Eigen::VectorXd>& x, RngStream& rng,
+                                     Eigen::Ref<Eigen::VectorXd> gamma) const {
+  if (config_.exploration == GatingExploration::kNone) {
+    weights(x, gamma);
+    return;
+  }
+  checkX(x);
+  if (gamma.size() != size()) {
+    throw std::invalid_argument("gating weights: expected " + std::to_string(size()) + ", got " +
+                                std::to_string(gamma.size()));
+  }
+  Features phi(featureCount()), theta(featureCount());
+  for (int i = 0; i < size(); ++i) {
+    if (pruned(i)) {
+      gamma(i) = -std::numeric_limits<double>::infinity();
+      continue;
+    }
+    features(i, x, phi);
+    const BayesianRegression& r = theta_[static_cast<std::size_t>(i)];
+    if (config_.exploration == GatingExploration::kThompson) {
+      r.sample(rng, config_.exploration_scale, theta);
+      gamma(i) = scoreWith(theta, phi);
+    } else {
+      gamma(i) = scoreWith(r.mean(), phi) + config_.exploration_scale * r.predictiveStd(phi);
+    }
+  }
+  normalise(gamma);
 }
 
 void GatingNetwork::weights(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -118,18 +184,10 @@ void GatingNetwork::weights(const Eigen::Ref<const Eigen::VectorXd>& x,
     throw std::invalid_argument("gating weights: expected " + std::to_string(size()) + ", got " +
                                 std::to_string(gamma.size()));
   }
-  double top = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < size(); ++i) {
     gamma(i) = pruned(i) ? -std::numeric_limits<double>::infinity() : score(i, x);
-    top = std::max(top, gamma(i));
   }
-  // Eq. 2 with ξ = 1/Σ exp(s_j): exp(s_i − top)/Σ exp(s_j − top).
-  double sum = 0.0;
-  for (int i = 0; i < size(); ++i) {
-    gamma(i) = pruned(i) ? 0.0 : std::exp(gamma(i) - top);
-    sum += gamma(i);
-  }
-  gamma /= sum;
+  normalise(gamma);
 }
 
 void GatingNetwork::update(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -20,15 +20,31 @@
 // least min_observations movements, prune() removes primitives whose peak fell below ε: in every
 // recent situation some other primitive outweighed them by a factor 1/ε. A pruned primitive's γ
 // is exactly 0. The last active primitive is never pruned.
+//
+// Exploration (opt-in; not in the paper). Algorithm 1 always acts on the posterior mean, so in
+// `best` mode a primitive that succeeded once outscores every untried one for good: the gate
+// locks onto the first stroke that worked, not the best one. exploringWeights() scores a
+// selection instead by
+//   Thompson: s̃_i = θ̃_iᵀφ_i(x) with θ̃_i ~ N(θ_i, s² V_i), one draw per primitive from the
+//             LBR posterior Algorithm 1 already keeps (V_i = P_i⁻¹), s = exploration_scale;
+//   UCB:      s̃_i = θ_iᵀφ_i(x) + s sqrt(φ_iᵀ V_i φ_i)   (deterministic);
+// (plus κG_i with fixed_locality). γ and the mode's mixture are then taken from s̃. Scale s is
+// the noise level the draws assume relative to noise_precision: the LBR posterior under α/s²,
+// β/s² has the same mean and s² times the covariance. weights() stays the posterior mean (the
+// gate's learned state, used for pruning and outside learning phases).
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
+#include "engine/rng.h"
 #include "plugins/learning/bayesian_regression.h"
 
 namespace ttsim::learning {
+
+// Values as proto::GatingExploration (learning.proto).
+enum class GatingExploration { kNone = 0, kThompson = 1, kUcb = 2 };
 
 struct GatingConfig {
   Eigen::VectorXd length_scale;  // ℓ per dimension of x (> 0)
@@ -51,10 +67,20 @@ struct GatingConfig {
   // ordering survives, whereas with the literal prior θ_i ~ N([0, κ], α⁻¹ I) they all converge to
   // one score at x and the mixture broadens.
   bool fixed_locality = false;
+  // Scores of an exploring selection (exploringWeights(); see above) and their scale s >= 0.
+  GatingExploration exploration = GatingExploration::kNone;
+  double exploration_scale = 1.0;
 
   // \throws std::invalid_argument naming the field, the value and what was expected.
   void validate(int dim) const;
 };
+
+// Length scales fitted to a library's spread: ℓ_m = factor · (standard deviation of the centres
+// along dimension m), or fallback_m where the centres do not vary (fewer than two primitives or
+// one value). centres: L × dim; fallback: dim. \throws std::invalid_argument on sizes or
+// factor <= 0.
+Eigen::VectorXd fittedLengthScale(const Eigen::Ref<const Eigen::MatrixXd>& centres, double factor,
+                                  const Eigen::Ref<const Eigen::VectorXd>& fallback);
 
 class GatingNetwork {
  public:
@@ -85,6 +111,11 @@ class GatingNetwork {
   // as exp(s_i − max_j s_j) so that large scores cannot overflow.
   // \throws std::invalid_argument on sizes.
   void weights(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> gamma) const;
+  // γ(x) from the exploring scores s̃ of config().exploration (Thompson: exactly
+  // featureCount() normal draws from `rng` per active primitive, in library order; UCB and
+  // none: no draws, none = weights()). \throws std::invalid_argument on sizes.
+  void exploringWeights(const Eigen::Ref<const Eigen::VectorXd>& x, RngStream& rng,
+                        Eigen::Ref<Eigen::VectorXd> gamma) const;
 
   // Algorithm 1's loop "for all π_i in library update θ_i with LBR": weight c_i, target ρ·r.
   // Pruned primitives are skipped. \throws std::invalid_argument on sizes or c_i < 0.
@@ -104,6 +135,11 @@ class GatingNetwork {
 
  private:
   void checkX(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  // The score s_i(x) of the parameters θ (the posterior mean or a draw) with features φ.
+  double scoreWith(const Eigen::Ref<const Eigen::VectorXd>& theta,
+                   const Eigen::Ref<const Eigen::VectorXd>& phi) const;
+  // Eq. 2 in place: scores (−∞ for pruned) → normalised weights.
+  void normalise(Eigen::Ref<Eigen::VectorXd> gamma) const;
 
   GatingConfig config_;
   Eigen::MatrixXd centres_;

@@ -188,6 +188,10 @@ void MompPolicy::prepareLibrary() {
 void MompPolicy::coefficients(const Eigen::Ref<const Eigen::VectorXd>& x,
                               Eigen::Ref<Eigen::VectorXd> c) const {
   gating_.weights(x, c);
+  applyMode(c);
+}
+
+void MompPolicy::applyMode(Eigen::Ref<Eigen::VectorXd> c) const {
   if (config_.mode == MompMode::kBest) {
     Eigen::Index best = 0;
     c.maxCoeff(&best);  // first maximum: deterministic tie-break by library order
@@ -196,7 +200,8 @@ void MompPolicy::coefficients(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
-const Eigen::VectorXd& MompPolicy::select(const Eigen::Ref<const Eigen::VectorXd>& x) {
+const Eigen::VectorXd& MompPolicy::select(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                          RngStream* explore) {
   if (x.size() != stateSize()) {
     throw std::invalid_argument("momp x: expected " + std::to_string(stateSize()) + ", got " +
                                 std::to_string(x.size()));
@@ -205,7 +210,13 @@ const Eigen::VectorXd& MompPolicy::select(const Eigen::Ref<const Eigen::VectorXd
   gamma_.resize(size());
   gating_.weights(x, gamma_);
   c_.resize(size());
-  coefficients(x, c_);
+  if (explore != nullptr && config_.mode != MompMode::kUntrained &&
+      config_.gating.exploration != GatingExploration::kNone) {
+    gating_.exploringWeights(x, *explore, c_);
+  } else {
+    c_ = gamma_;
+  }
+  applyMode(c_);
   mixed_count_ = 0;
   for (int i = 0; i < size(); ++i) mixed_count_ += c_(i) > config_.min_coefficient ? 1 : 0;
   pending_ = true;

@@ -84,6 +84,8 @@ class MompPolicy {
   // The mixing coefficients c (size L, >= 0, sum 1) the current mode assigns to state x.
   void coefficients(const Eigen::Ref<const Eigen::VectorXd>& x,
                     Eigen::Ref<Eigen::VectorXd> c) const;
+  // The mode's coefficients from weights γ (in place): best → one-hot at the first maximum.
+  void applyMode(Eigen::Ref<Eigen::VectorXd> c) const;
 
   // Sets up a movement for augmented state x (size stateSize()): computes c, collapses the
   // mixture and starts it from the robot's state (y0, ẏ0, ÿ0) towards the meta-parameters
@@ -97,7 +99,12 @@ class MompPolicy {
                      const Eigen::Ref<const Eigen::VectorXd>& goal_velocity, double duration_s);
   // The gate's part of startMovement(): γ(x) and the mode's coefficients c for augmented state
   // x, remembered for learn() (this counts as a movement). Returns c (size L, sums to 1).
-  const Eigen::VectorXd& select(const Eigen::Ref<const Eigen::VectorXd>& x);
+  // With `explore` (a learning phase's stream) and a mode that learns, c comes from the gate's
+  // exploring scores (gating.h exploringWeights: Thompson draws from `explore`, or UCB) instead
+  // of the posterior mean; lastGamma() stays the posterior mean's γ (pruning). Without it, or
+  // in untrained mode, or with exploration none, it is the mean's c and `explore` is not drawn.
+  const Eigen::VectorXd& select(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                RngStream* explore = nullptr);
   // The mixture with coefficients c (size L, >= 0; those <= min_coefficient dropped, the rest
   // renormalised) collapsed into one primitive for a movement from y0 to goal — e.g. the other
   // submovements of a stroke mixed as its hitting movement was, or one primitive alone (c

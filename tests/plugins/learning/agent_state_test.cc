@@ -23,6 +23,9 @@ MompConfig mompConfig() {
   c.gating.prune_min_observations = 10;
   c.gating.prune_decay = 0.0;
   c.gating.prune_ratio = 0.5;
+  // Non-default exploration settings, so that the round trip carries them.
+  c.gating.exploration = GatingExploration::kThompson;
+  c.gating.exploration_scale = 3.0;
   return c;
 }
 
@@ -60,6 +63,8 @@ TEST(AgentState, RestoredAgentContinuesBitForBit) {
   Crkr crkr2 = crkrFromProto(loaded.crkr());
   EXPECT_EQ(crkr2.factor(), crkr.factor());
   EXPECT_EQ(serialize(toProto(momp2)), serialize(toProto(momp)));
+  EXPECT_EQ(momp2.gating().config().exploration, GatingExploration::kThompson);
+  EXPECT_EQ(momp2.gating().config().exploration_scale, 3.0);
   for (std::uint32_t k = 30; k < 60; ++k) {
     trial(momp, crkr, k);
     trial(momp2, crkr2, k);

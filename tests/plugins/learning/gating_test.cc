@@ -1,12 +1,15 @@
 // The gating network (Eq. 2, Algorithm 1): γ normalised and non-negative, equal to the literal
 // ξ exp(θᵀφ) form, stable for large scores, local before training, responsive to rewards, and
-// the pruning rule.
+// the pruning rule; the exploring scores (Thompson draws from the posterior, UCB) and a bandit
+// where exploration finds the best primitive and Algorithm 1's greedy gate does not.
 #include "plugins/learning/gating.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <stdexcept>
 
 #include "learning_test_util.h"
@@ -188,6 +191,149 @@ TEST(Gating, NeverPrunesTheLastPrimitive) {
   EXPECT_EQ(g.activeCount(), 1);
 }
 
+// Thompson: γ is Eq. 2 of s̃_i = θ̃_iᵀφ_i(x), one posterior draw per active primitive in library
+// order from the stream (pruned primitives: no draw, γ_i = 0), with and without fixed locality.
+TEST(Gating, ThompsonWeightsAreEq2OfOnePosteriorDrawPerPrimitive) {
+  const int L = 7, dim = 3;
+  for (bool fixed : {false, true}) {
+    GatingConfig cfg = config(dim);
+    cfg.fixed_locality = fixed;
+    cfg.exploration_scale = 1.7;
+    cfg.exploration = GatingExploration::kThompson;
+    const GatingNetwork g = trainedNetwork(cfg, L, dim, 60, 3);
+    const Eigen::VectorXd x = Eigen::VectorXd::Constant(dim, 0.2);
+    RngStream a(4, "gating", "explore", 0), b(4, "gating", "explore", 0);
+    Eigen::VectorXd gamma(L), phi(2), theta(2), s(L);
+    g.exploringWeights(x, a, gamma);
+    for (int i = 0; i < L; ++i) {
+      g.features(i, x, phi);
+      g.regression(i).sample(b, 1.7, theta);
+      s(i) = theta.dot(phi) + (fixed ? cfg.locality_gain * phi(1) : 0.0);
+    }
+    Eigen::VectorXd e = (s.array() - s.maxCoeff()).exp();
+    EXPECT_LT((gamma - e / e.sum()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(a.state().counter, b.state().counter);
+
+    std::vector<BayesianRegression> theta_all;
+    for (int i = 0; i < L; ++i) theta_all.push_back(g.regression(i));
+    std::vector<bool> pruned(L, false);
+    pruned[2] = true;
+    const GatingNetwork p(cfg, g.centres(), theta_all, pruned, Eigen::VectorXd::Ones(L), 0);
+    RngStream c(4, "gating", "explore", 0), d(4, "gating", "explore", 0);
+    p.exploringWeights(x, c, gamma);
+    for (int i = 0; i < L; ++i) {
+      if (i == 2) continue;
+      p.features(i, x, phi);
+      p.regression(i).sample(d, 1.7, theta);
+      s(i) = theta.dot(phi) + (fixed ? cfg.locality_gain * phi(1) : 0.0);
+    }
+    s(2) = -std::numeric_limits<double>::infinity();
+    e = (s.array() - s.maxCoeff()).exp();
+    EXPECT_EQ(gamma(2), 0.0);
+    EXPECT_LT((gamma - e / e.sum()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(c.state().counter, d.state().counter);
+  }
+}
+
+TEST(Gating, UcbAddsTheScaledPredictiveStdAndNoneIsTheMean) {
+  const int L = 5, dim = 2;
+  GatingConfig cfg = config(dim);
+  cfg.exploration = GatingExploration::kUcb;
+  cfg.exploration_scale = 2.0;
+  const GatingNetwork g = trainedNetwork(cfg, L, dim, 40, 8);
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(dim, -0.3);
+  RngStream rng(1, "gating", "ucb", 0);
+  Eigen::VectorXd gamma(L), phi(2), s(L);
+  g.exploringWeights(x, rng, gamma);
+  EXPECT_EQ(rng.state().counter, 0u);  // UCB draws nothing
+  for (int i = 0; i < L; ++i) {
+    g.features(i, x, phi);
+    s(i) = g.score(i, x) + 2.0 * std::sqrt(phi.dot(g.regression(i).covariance() * phi));
+  }
+  const Eigen::VectorXd e = (s.array() - s.maxCoeff()).exp();
+  EXPECT_LT((gamma - e / e.sum()).cwiseAbs().maxCoeff(), 1e-12);
+
+  cfg.exploration = GatingExploration::kNone;
+  const GatingNetwork n = trainedNetwork(cfg, L, dim, 40, 8);
+  Eigen::VectorXd mean(L);
+  n.weights(x, mean);
+  n.exploringWeights(x, rng, gamma);
+  EXPECT_EQ(gamma, mean);
+  EXPECT_EQ(rng.state().counter, 0u);
+}
+
+// A bandit in P8's situation: every ball lies far from all demonstrations (the Gaussian
+// features ≈ 0, so only the bias learns), the primitives differ only in how often they return
+// the ball (reward 0.8 for a return, exp(−5) for a miss, the agent's defaults ρ = 10, β = 10,
+// α = 1), and the gate executes its best primitive (mode best, c one-hot). The best primitive
+// comes last in library order. Algorithm 1's greedy gate keeps the first primitive that ever
+// returned a ball (its mean score jumps from ≈ 0 to ≈ 7, where no untried one can follow);
+// Thompson sampling and UCB, with the posterior's scale s = 5 (≈ the spread of ρ·r of a
+// 50 % primitive, 4, against the model's 0.3), keep trying the others until the posterior
+// separates them. Measured over 20 independent bandits, on the last 50 of 200 pulls.
+double bestArmShare(GatingExploration e, std::uint64_t seed) {
+  const std::vector<double> p_return = {0.3, 0.25, 0.35, 0.3, 0.25, 0.9};
+  const int L = static_cast<int>(p_return.size());
+  GatingConfig cfg;
+  cfg.length_scale = Eigen::VectorXd::Constant(2, 0.1);
+  cfg.noise_precision = 10.0;
+  cfg.prune_min_observations = 1000000;
+  cfg.exploration = e;
+  cfg.exploration_scale = 5.0;
+  Eigen::MatrixXd centres(L, 2);
+  for (int i = 0; i < L; ++i) centres.row(i) << 0.1 * i, 0.0;
+  GatingNetwork g(cfg, centres);
+  const Eigen::Vector2d x(5.0, 5.0);  // every feature exp(−½·50²) = 0
+  RngStream explore(seed, "bandit", "explore", 0), world(seed, "bandit", "world", 0);
+  Eigen::VectorXd gamma(L), c(L);
+  int best = 0;
+  const int pulls = 200, last = 50;
+  for (int k = 0; k < pulls; ++k) {
+    g.exploringWeights(x, explore, gamma);
+    Eigen::Index arm = 0;
+    gamma.maxCoeff(&arm);
+    c = Eigen::VectorXd::Unit(L, arm);
+    const double r = world.uniform() < p_return[static_cast<std::size_t>(arm)] ? 0.8 : std::exp(-5.0);
+    g.update(x, c, r);
+    if (k >= pulls - last && arm == L - 1) ++best;
+  }
+  return static_cast<double>(best) / last;
+}
+
+TEST(Gating, ExplorationFindsTheBestPrimitiveWhereTheGreedyGateLocksOn) {
+  double greedy = 0.0, thompson = 0.0, ucb = 0.0;
+  const int runs = 20;
+  for (int s = 1; s <= runs; ++s) {
+    greedy += bestArmShare(GatingExploration::kNone, s) / runs;
+    thompson += bestArmShare(GatingExploration::kThompson, s) / runs;
+    ucb += bestArmShare(GatingExploration::kUcb, s) / runs;
+  }
+  RecordProperty("greedy_share", std::to_string(greedy));
+  RecordProperty("thompson_share", std::to_string(thompson));
+  RecordProperty("ucb_share", std::to_string(ucb));
+  // Greedy ends on the best primitive only if that one was the first to return a ball.
+  EXPECT_LT(greedy, 0.4) << "greedy";
+  EXPECT_GT(thompson, 0.8) << "thompson";
+  EXPECT_GT(ucb, 0.8) << "ucb";
+}
+
+TEST(Gating, FittedLengthScaleIsAFactorOfTheCentresSpread) {
+  Eigen::MatrixXd c(4, 3);
+  c << 0.0, 1.0, 5.0,  //
+      1.0, 1.0, 5.0,   //
+      2.0, 1.0, 5.0,   //
+      3.0, 1.0, 5.0;
+  const Eigen::Vector3d fallback(0.1, 0.2, 0.3);
+  const Eigen::VectorXd ell = fittedLengthScale(c, 2.0, fallback);
+  EXPECT_NEAR(ell(0), 2.0 * std::sqrt(5.0 / 3.0), 1e-12);  // sd of 0, 1, 2, 3
+  EXPECT_EQ(ell(1), 0.2);                                  // no spread: the fallback
+  EXPECT_EQ(ell(2), 0.3);
+  EXPECT_EQ(fittedLengthScale(c.topRows(1), 2.0, fallback), Eigen::VectorXd(fallback));
+  EXPECT_THAT([&] { fittedLengthScale(c, 0.0, fallback); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("length_scale_fit = 0")));
+}
+
 TEST(Gating, BadConfigNamesFieldAndValue) {
   GatingConfig cfg = config(2);
   cfg.prune_ratio = 1.5;
@@ -197,6 +343,11 @@ TEST(Gating, BadConfigNamesFieldAndValue) {
   EXPECT_THAT([&] { GatingNetwork g(config(3), Eigen::MatrixXd::Zero(2, 2)); },
               ::testing::ThrowsMessage<std::invalid_argument>(
                   ::testing::HasSubstr("gating.length_scale: expected 2")));
+  cfg = config(2);
+  cfg.exploration_scale = -1.0;
+  EXPECT_THAT([&] { GatingNetwork g(cfg, Eigen::MatrixXd::Zero(2, 2)); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("gating.exploration_scale = -1")));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The MoMP policy (Eq. 1, Algorithm 2): the collapsed mixture equals the naive L-fold mixture of
-// the primitives' outputs with the gating network's γ, the modes, and library checks.
+// the primitives' outputs with the gating network's γ, the modes, exploring selections, and
+// library checks.
 #include "plugins/learning/momp.h"
 
 #include <gmock/gmock.h>
@@ -121,6 +122,46 @@ TEST(Momp, ModesSelectMixOrBestAndUntrainedNeverLearns) {
   best.learn(1.0);
   EXPECT_EQ(best.gating().regression(0).updates(), before + 1);
   EXPECT_EQ(best.gating().regression(arg == 0 ? 1 : 0).evidence(), evidence_other);
+}
+
+// select(x, explore): in a mode that learns, c is the mode's choice from the exploring γ (best:
+// the argmax of one Thompson draw per primitive), lastGamma() the posterior mean's γ; untrained
+// mode, or no stream, is the mean's c and draws nothing.
+TEST(Momp, ExploringSelectionUsesTheDrawsOnlyWhereTheGateLearns) {
+  const auto lib = randomLibrary(6, 7);
+  MompConfig cfg = config(MompMode::kBest);
+  cfg.gating.exploration = GatingExploration::kThompson;
+  cfg.gating.exploration_scale = 3.0;
+  MompPolicy best(lib, cfg);
+  train(best, 15, 2);
+  const Eigen::VectorXd x = best.centre(1);
+  RngStream a(5, "momp", "explore", 0), b(5, "momp", "explore", 0);
+  Eigen::VectorXd gamma(6), mean(6);
+  int differs = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd c = best.select(x, &a);
+    best.gating().exploringWeights(x, b, gamma);
+    Eigen::Index arg = 0;
+    gamma.maxCoeff(&arg);
+    EXPECT_EQ(c, Eigen::VectorXd(Eigen::VectorXd::Unit(6, arg)));
+    best.gating().weights(x, mean);
+    EXPECT_EQ(best.lastGamma(), mean);
+    Eigen::VectorXd greedy(6);
+    best.coefficients(x, greedy);
+    differs += c != greedy ? 1 : 0;
+  }
+  EXPECT_GT(differs, 0);  // the draws do change the choice sometimes
+  EXPECT_EQ(a.state().counter, b.state().counter);
+
+  cfg.mode = MompMode::kUntrained;
+  MompPolicy untrained(lib, cfg);
+  RngStream c(5, "momp", "explore", 0);
+  Eigen::VectorXd expected(6);
+  untrained.coefficients(x, expected);
+  EXPECT_EQ(untrained.select(x, &c), expected);
+  EXPECT_EQ(c.state().counter, 0u);
+  best.coefficients(x, expected);
+  EXPECT_EQ(best.select(x), expected);
 }
 
 TEST(Momp, LibraryErrorsNameThePrimitive) {
