@@ -58,7 +58,27 @@ tl::MompConfig mompConfig(const proto::MompAgentConfig& c, tl::MompMode mode) {
   m.gating.prune_min_observations = c.prune_min_observations();
   m.gating.bias_feature = c.bias_feature();
   m.gating.fixed_locality = c.fixed_locality();
+  m.gating.exploration = tl::explorationFromProto(c.exploration());
+  m.gating.exploration_scale = c.exploration_scale();
   return m;
+}
+
+// length_scale_fit: the widths fitted to the spread of the hitting strokes' augmented states
+// (gating.h fittedLengthScale), the configured ones where the library does not vary.
+void fitLengthScale(const proto::MompAgentConfig& c, const std::vector<tp::PrimitiveParameters>& hits,
+                    tl::MompConfig& m, const std::string& who) {
+  if (c.length_scale_fit() == 0.0) return;
+  if (!(c.length_scale_fit() > 0.0) || !std::isfinite(c.length_scale_fit())) {
+    throw std::invalid_argument(who + "length_scale_fit = " + std::to_string(c.length_scale_fit()) +
+                                ": expected 0 (off) or a finite factor > 0");
+  }
+  const int dofs = hits.front().dofs();
+  Eigen::MatrixXd centres(static_cast<Eigen::Index>(hits.size()), tl::augmentedSize(m.fields, dofs));
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    centres.row(static_cast<Eigen::Index>(i)) =
+        tl::augmentedVector(hits[i].augmented_state, m.fields, dofs, hits[i].name).transpose();
+  }
+  m.gating.length_scale = tl::fittedLengthScale(centres, c.length_scale_fit(), m.gating.length_scale);
 }
 
 // x of the current situation, as the library's augmented states are built (momp.h
@@ -155,10 +175,23 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
       throw std::invalid_argument(who + "single.trials_each = 0: expected >= 1");
     }
   }
+  if (cfg_.exploration_scale() < 0.0 || !std::isfinite(cfg_.exploration_scale())) {
+    throw std::invalid_argument(who + "exploration_scale = " +
+                                std::to_string(cfg_.exploration_scale()) +
+                                ": expected a finite value >= 0");
+  }
+  tl::MompConfig momp_config;
+  try {
+    momp_config = mompConfig(cfg_, mode);
+    fitLengthScale(cfg_, library_.stage[kHit], momp_config, who);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    throw std::invalid_argument(what.rfind(who, 0) == 0 ? what : library_where + ": " + what);
+  }
   for (int s = 0; s < kStages; ++s) {
     try {
       stage_[static_cast<std::size_t>(s)] = std::make_unique<tl::MompPolicy>(
-          library_.stage[static_cast<std::size_t>(s)], mompConfig(cfg_, mode));
+          library_.stage[static_cast<std::size_t>(s)], momp_config);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(library_where + ": " + stageName(s) + " primitives: " + e.what());
     }
@@ -386,7 +419,9 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       c = Eigen::VectorXd::Zero(library_.size());
       c(single_index_) = 1.0;
     } else {
-      c = gate.select(x);
+      // Exploration (if configured) only where the gate learns; the "gate" stream is this
+      // trial's, so the draws do not depend on --threads.
+      c = gate.select(x, learn_refusals ? &ctx.rng("gate") : nullptr);
     }
     selected_ = true;
     // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture Σ c_i h_i

@@ -438,6 +438,39 @@ TEST(MompAgent, ResumedStudyEndsWithTheSameDigest) {
   std::filesystem::remove_all(dir);
 }
 
+// Thompson exploration of the gate draws from the agent's "gate" stream only in learning
+// phases: the untrained phase chooses exactly as without it, the training phase's choices
+// differ, the same seed gives the same digest, and a study killed mid-way resumes to it.
+TEST(MompAgent, ExplorationDrawsOnlyWhileLearningAndIsReproducible) {
+  const std::string opts = " mode: 'best' bias_feature: true";
+  const std::string text =
+      agentScenario(4, 10, opts + " exploration: GATING_EXPLORATION_THOMPSON exploration_scale: 5");
+  const AgentRun greedy = runAgent(agentScenario(4, 10, opts), 6);
+  const AgentRun a = runAgent(text, 6), b = runAgent(text, 6);
+  EXPECT_EQ(a.result.digest_hex, b.result.digest_hex);
+  ASSERT_EQ(a.records.size(), greedy.records.size());
+  bool differs = false;
+  for (std::size_t k = 0; k < a.records.size(); ++k) {
+    const auto& x = a.records[k].agent();
+    const auto& y = greedy.records[k].agent();
+    if (k < 4) {
+      EXPECT_EQ(a.records[k].digest(), greedy.records[k].digest()) << "untrained trial " << k;
+    } else if (x.primitive_size() > 0 && y.primitive_size() > 0 && x.dominant() != y.dominant()) {
+      differs = true;
+    }
+  }
+  EXPECT_TRUE(differs) << "Thompson sampling chose as the greedy gate in every training trial";
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "ttsim_momp_agent_explore_resume").string();
+  std::filesystem::remove_all(dir);
+  const AgentRun part = runAgent(text, 6, dir, 9);
+  ASSERT_FALSE(part.result.completed);
+  const StudyResult resumed =
+      resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+  EXPECT_EQ(resumed.digest_hex, a.result.digest_hex);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(MompAgent, SingleEvaluationUsesOneStrokeAtATime) {
   const int L = library().size();
   const std::string text = std::string(R"(schema_version: 1
@@ -507,6 +540,8 @@ TEST(MompAgent, BadConfigIsNamed) {
             std::string::npos);
   EXPECT_NE(bad(" finish_deceleration: 1.5").find("finish_deceleration = 1.5"), std::string::npos);
   EXPECT_NE(bad(" finish_delay_s: -1").find("finish_delay_s = -1"), std::string::npos);
+  EXPECT_NE(bad(" exploration_scale: -2").find("exploration_scale = -2"), std::string::npos);
+  EXPECT_NE(bad(" length_scale_fit: -1").find("length_scale_fit = -1"), std::string::npos);
   const std::string missing = [] {
     try {
       runAgent(std::string(R"(schema_version: 1
