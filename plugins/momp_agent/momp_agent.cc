@@ -421,7 +421,9 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     } else {
       // Exploration (if configured) only where the gate learns; the "gate" stream is this
       // trial's, so the draws do not depend on --threads.
-      c = gate.select(x, learn_refusals ? &ctx.rng("gate") : nullptr);
+      const bool explore =
+          learn_refusals && cfg_.exploration() != proto::GATING_EXPLORATION_NONE;
+      c = gate.select(x, explore ? &ctx.rng("gate") : nullptr);
     }
     selected_ = true;
     // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture Σ c_i h_i
