@@ -1,5 +1,7 @@
 #include "plugins/player/stroke.h"
 
+#include "plugins/player/stroke_finish.h"
+
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
@@ -151,6 +153,19 @@ std::shared_ptr<const StrokeTrajectory> planStroke(
     const StageTimes& st, const Vector7d& rest, const kinematics::WamKinematics& kin,
     const Vector7d& qd_max, double velocity_margin, double margin, std::string* why,
     const ClearanceCheck& clear) {
+  auto stroke = buildStroke(hit, t0, q0, qd0, qdd0, st, rest, kin, margin, why);
+  if (!stroke) return nullptr;
+  // Feasibility, sampled: inside the limits, below the velocity limits, clear of the table.
+  StrokeFault fault = firstStrokeFault(*stroke, t0, hit.t_hit_s, kin, qd_max, velocity_margin, clear);
+  if (!fault.found) return stroke;
+  if (why) *why = std::move(fault.why);
+  return nullptr;
+}
+
+std::shared_ptr<const StrokeTrajectory> buildStroke(
+    const HitPlan& hit, double t0, const Vector7d& q0, const Vector7d& qd0, const Vector7d& qdd0,
+    const StageTimes& st, const Vector7d& rest, const kinematics::WamKinematics& kin,
+    double margin, std::string* why) {
   const double lead = hit.t_hit_s - t0;
   if (lead < 0.08) {
     if (why) *why = "too late: " + std::to_string(lead) + " s before the hit";
@@ -168,56 +183,6 @@ std::shared_ptr<const StrokeTrajectory> planStroke(
     seg.emplace_back(t0, lead, q0, qd0, qdd0, hit.q_hit, hit.qd_hit, zero);
   }
   // Follow-through: a quintic from the hit velocity to rest covers half of v·T.
-  const Vector7d q_ft = clampInto(hit.q_hit + 0.5 * st.follow_through_s * hit.qd_hit, kin, margin);
-  seg.emplace_back(hit.t_hit_s, st.follow_through_s, hit.q_hit, hit.qd_hit, zero, q_ft, zero, zero);
-  seg.emplace_back(hit.t_hit_s + st.follow_through_s, st.return_s, q_ft, zero, zero, rest, zero, zero);
-  auto stroke = std::make_shared<StrokeTrajectory>(std::move(seg));
-  // Feasibility, sampled: inside the limits, below the velocity limits.
-  Vector7d q, qd, qdd;
-  const auto& p = kin.params();
-  int k = 0;
-  for (double t = t0; t <= stroke->endTime_s(); t += 0.005, ++k) {
-    stroke->evaluate(t, q, qd, qdd);
-    if (clear && k % 2 == 0 && !clear(q, why)) {
-      if (why) *why += " at " + std::to_string(t - hit.t_hit_s) + " s from the hit";
-      return nullptr;
-    }
-    for (int i = 0; i < 7; ++i) {
-      if (q[i] < p.q_min_rad[i] || q[i] > p.q_max_rad[i]) {
-        if (why) *why = "stroke leaves the limits of joint " + std::to_string(i + 1);
-        return nullptr;
-      }
-      if (std::abs(qd[i]) > velocity_margin * qd_max[i]) {
-        if (why) *why = "stroke exceeds the velocity limit of joint " + std::to_string(i + 1);
-        return nullptr;
-      }
-    }
-  }
-  return stroke;
-}
-
-std::shared_ptr<const StrokeTrajectory> buildStroke(
-    const HitPlan& hit, double t0, const Vector7d& q0, const Vector7d& qd0, const Vector7d& qdd0,
-    const StageTimes& st, const Vector7d& rest, const kinematics::WamKinematics& kin,
-    double margin, std::string* why) {
-  // The segments of planStroke above, unchecked (tests/plugins/player/stroke_finish_test.cc
-  // checks that the two give the same stroke).
-  const double lead = hit.t_hit_s - t0;
-  if (lead < 0.08) {
-    if (why) *why = "too late: " + std::to_string(lead) + " s before the hit";
-    return nullptr;
-  }
-  const Vector7d zero = Vector7d::Zero();
-  std::vector<arm::QuinticTrajectory> seg;
-  const double prepare_s = lead - st.swing_s;
-  if (prepare_s >= 0.1) {
-    const Vector7d q_back =
-        clampInto(hit.q_hit - st.backswing_fraction * st.swing_s * hit.qd_hit, kin, margin);
-    seg.emplace_back(t0, prepare_s, q0, qd0, qdd0, q_back, zero, zero);
-    seg.emplace_back(t0 + prepare_s, st.swing_s, q_back, zero, zero, hit.q_hit, hit.qd_hit, zero);
-  } else {
-    seg.emplace_back(t0, lead, q0, qd0, qdd0, hit.q_hit, hit.qd_hit, zero);
-  }
   const Vector7d q_ft = clampInto(hit.q_hit + 0.5 * st.follow_through_s * hit.qd_hit, kin, margin);
   seg.emplace_back(hit.t_hit_s, st.follow_through_s, hit.q_hit, hit.qd_hit, zero, q_ft, zero, zero);
   seg.emplace_back(hit.t_hit_s + st.follow_through_s, st.return_s, q_ft, zero, zero, rest, zero,

@@ -46,8 +46,9 @@ void expectSameStroke(const arm::JointTrajectory& a, const arm::JointTrajectory&
 }
 
 TEST(BuildStroke, IsPlanStrokesStrokeAndTheFaultSearchItsVerdict) {
-  // Over a spread of balls and velocity margins (some refused for limits or velocity, some
-  // not), the unchecked stroke is planStroke's bit for bit, and firstStrokeFault finds a fault
+  // planStroke is buildStroke + firstStrokeFault (stroke.cc); the contract callers rely on,
+  // over a spread of balls and velocity margins (some refused for limits or velocity, some
+  // not): the unchecked stroke is planStroke's bit for bit, and firstStrokeFault finds a fault
   // exactly when planStroke refuses, with planStroke's reason.
   Fixture f;
   int accepted = 0, refused = 0;
