@@ -153,11 +153,8 @@ CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm
       rest_(player::restOf(arm::wam7wParams())),
       qd_max_(player::qdMaxOf(arm::wam7wParams())),
       qdd_max_(player::qddMaxOf(arm::wam7wParams())),
-      chain_(arm::wam7wParams()),
-      guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
-                                               arm::tableBoxFromWorld(scenario.world()))),
-      clearance_m_(arm::wam7wParams().table_stop_distance_m() +
-                   cfg_.stroke().table_clearance_margin_m()),
+      table_(arm::wam7wParams(), scenario.world(), cfg_.stroke().table_clearance_margin_m()),
+      clearance_m_(table_.clearance_m()),
       net_y_m_(planner_.court().net_y_m) {
   rate_hz_ = static_cast<std::int64_t>(arm::wam7wParams().control_rate_hz());
   period_s_ = 1.0 / static_cast<double>(rate_hz_);
@@ -245,22 +242,10 @@ double CrkrAgent::nextTick_s(double t_s) const {
   return player::nextControlTick_s(t_s, rate_hz_);
 }
 
-double CrkrAgent::tableDistance(const Vector7d& q) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  chain_.frames(q, X);
-  return guard_->minDistance(X, clearance_m_ + 0.05).distance_m;
-}
+double CrkrAgent::tableDistance(const Vector7d& q) const { return table_.distance_m(q); }
 
 bool CrkrAgent::clearOfTable(const Vector7d& q, std::string* why) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  chain_.frames(q, X);
-  const arm::TableDistance d = guard_->minDistance(X, clearance_m_ + 0.05);
-  if (d.distance_m >= clearance_m_) return true;
-  if (why) {
-    *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +
-           std::to_string(d.distance_m) + " m of the table";
-  }
-  return false;
+  return table_.clear(q, why);
 }
 
 Eigen::Vector3d CrkrAgent::ballAt(double t_s) const {

@@ -43,8 +43,8 @@
 #include "estimation.pb.h"
 #include "messages.pb.h"
 #include "models/arm/arm_interface.h"
-#include "models/arm/table_guard.h"
 #include "plugins/learning/crkr.h"
+#include "plugins/player/robot_table.h"
 #include "plugins/player/stroke.h"
 
 namespace ttsim::crkr_agent {
@@ -105,8 +105,7 @@ class CrkrAgent final : public Component {
   arm::ArmInterface& arm_;
   player::HitPlanner planner_;
   Vector7d rest_, qd_max_, qdd_max_;
-  arm::DhChain chain_;
-  std::unique_ptr<arm::TableGuard> guard_;
+  player::RobotTableModel table_;
   double clearance_m_ = 0.0, net_y_m_ = 0.0;
   double period_s_ = 0.002;
   std::int64_t rate_hz_ = 500;

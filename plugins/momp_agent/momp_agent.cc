@@ -131,11 +131,8 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
                player::restOf(arm::wam7wParams())),
       rest_(player::restOf(arm::wam7wParams())),
       qd_max_(player::qdMaxOf(arm::wam7wParams())),
-      chain_(arm::wam7wParams()),
-      guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
-                                               arm::tableBoxFromWorld(scenario.world()))),
-      clearance_m_(arm::wam7wParams().table_stop_distance_m() +
-                   config.planner().table_clearance_margin_m()) {
+      table_(arm::wam7wParams(), scenario.world(), config.planner().table_clearance_margin_m()),
+      clearance_m_(table_.clearance_m()) {
   const std::string who = "plugin " + this->name() + ": config: ";
   const tl::MompMode mode = parseMode(who + "mode", cfg_.mode());
   for (const auto& pm : cfg_.phase_mode()) parseMode(who + "phase_mode[" + pm.phase() + "]", pm.mode());
@@ -221,9 +218,7 @@ double MompAgent::nextTick_s(double t_s) const {
 }
 
 double MompAgent::tableDistance(const Vector7d& q) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  chain_.frames(q, X);
-  return guard_->minDistance(X, clearance_m_ + 0.05).distance_m;
+  return table_.distance_m(q);
 }
 
 learning::MompMode MompAgent::phaseMode(const std::string& phase) const {

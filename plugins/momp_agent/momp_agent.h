@@ -42,10 +42,10 @@
 #include "log.pb.h"
 #include "messages.pb.h"
 #include "models/arm/arm_interface.h"
-#include "models/arm/table_guard.h"
 #include "momp_agent.pb.h"
 #include "plugins/learning/momp.h"
 #include "plugins/momp_agent/mixed_stroke.h"
+#include "plugins/player/robot_table.h"
 #include "plugins/player/stroke.h"
 
 namespace ttsim::momp_agent {
@@ -98,8 +98,7 @@ class MompAgent final : public Component {
   std::array<std::unique_ptr<learning::MompPolicy>, kStages> stage_;
   player::HitPlanner planner_;
   Vector7d rest_, qd_max_, q_min_, q_max_;
-  arm::DhChain chain_;
-  std::unique_ptr<arm::TableGuard> guard_;
+  player::RobotTableModel table_;
   double clearance_m_ = 0.0;
   double period_s_ = 0.002;
   std::int64_t rate_hz_ = 500;

@@ -5,6 +5,7 @@ add_library(ttsim_player STATIC
   return_planner.cc
   stroke.cc
   stroke_finish.cc
+  robot_table.cc
   court.cc
   analytic_player.cc)
 target_include_directories(ttsim_player PUBLIC ${PROJECT_SOURCE_DIR})

@@ -23,45 +23,13 @@ AnalyticPlayer::AnalyticPlayer(std::string name, const proto::AnalyticPlayerConf
                restOf(arm::wam7wParams())),
       rest_(restOf(arm::wam7wParams())),
       qd_max_(qdMaxOf(arm::wam7wParams())),
-      chain_(arm::wam7wParams()),
-      guard_(std::make_unique<arm::TableGuard>(arm::wam7wParams(),
-                                               arm::tableBoxFromWorld(scenario.world()))),
-      clearance_m_(arm::wam7wParams().table_stop_distance_m() + config.table_clearance_margin_m()) {
+      table_(arm::wam7wParams(), scenario.world(), config.table_clearance_margin_m()),
+      clearance_m_(table_.clearance_m()) {
   rate_hz_ = static_cast<std::int64_t>(arm::wam7wParams().control_rate_hz());
   period_s_ = 1.0 / static_cast<double>(rate_hz_);
 }
 
 double AnalyticPlayer::nextTick_s(double t_s) const { return nextControlTick_s(t_s, rate_hz_); }
-
-arm::TableDistance AnalyticPlayer::tableDistance(const Vector7d& q, double exact_below_m) const {
-  std::array<Eigen::Isometry3d, 8> X;
-  chain_.frames(q, X);
-  return guard_->minDistance(X, exact_below_m);
-}
-
-bool AnalyticPlayer::clearOfTable(const Vector7d& q, std::string* why, ClearRef& last) const {
-  // Moving from last.q to q, no point of the arm moves farther than the displacement bound,
-  // so the distance at q is at least last.distance_m − bound (1 µm spare for FCL's own
-  // accuracy): such configurations pass as the query would pass them.
-  if (last.have &&
-      last.distance_m - guard_->displacementBound_m(q - last.q) >= clearance_m_ + 1e-6) {
-    return true;
-  }
-  // Only the verdict at clearance_m_ matters: checkClearance returns minDistance's true
-  // minimum whenever it is below it, and a lower bound ≥ it otherwise.
-  std::array<Eigen::Isometry3d, 8> X;
-  chain_.frames(q, X);
-  const arm::TableDistance d = guard_->checkClearance(X, clearance_m_);
-  last.have = true;
-  last.q = q;
-  last.distance_m = d.distance_m;
-  if (d.distance_m >= clearance_m_) return true;
-  if (why) {
-    *why = "stroke brings " + guard_->geometryName(d.geometry) + " within " +
-           std::to_string(d.distance_m) + " m of the table";
-  }
-  return false;
-}
 
 void AnalyticPlayer::declare(Wiring& wiring) {
   wiring.subscribe<proto::BallEstimateMsg>(
@@ -185,9 +153,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
     h = attempt == 0 ? planner_.plan(t_hit, p, v, seed, speed_scale_,
-                                     [this](const Vector7d& q) {
-                                       return tableDistance(q, clearance_m_ + 0.05).distance_m;
-                                     },
+                                     [this](const Vector7d& q) { return table_.distance_m(q); },
                                      clearance_m_ + 0.03, &ik_memo)
                      : planner_.plan(t_hit, p, v, seed, speed_scale_, {}, 0.0, &ik_memo);
     if (!h.ok) {
@@ -217,11 +183,11 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
       StageTimes st = stages_;
       st.backswing_fraction *= back;
       st.follow_through_s *= ft;
-      ClearRef last;
+      RobotTableModel::Memo last;
       stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
                           cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
                           [this, &last](const Vector7d& q, std::string* w) {
-                            return clearOfTable(q, w, last);
+                            return table_.clear(q, w, &last);
                           });
       if (stroke) break;
     }

@@ -23,7 +23,7 @@
 #include "estimation.pb.h"
 #include "messages.pb.h"
 #include "models/arm/arm_interface.h"
-#include "models/arm/table_guard.h"
+#include "plugins/player/robot_table.h"
 #include "plugins/player/stroke.h"
 
 namespace ttsim::player {
@@ -43,28 +43,13 @@ class AnalyticPlayer final : public Component {
  private:
   // `awaited`: a prediction that arrived before the planning horizon, looked at again.
   void onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, bool awaited);
-  // `exact_below_m`: TableGuard::minDistance's (distances above it may be lower bounds).
-  arm::TableDistance tableDistance(const Vector7d& q, double exact_below_m) const;
-  // A stroke's clearance check (planStroke samples it in time order): a configuration whose
-  // distance provably stays above the clearance since the last computed one (the guard's
-  // displacement bound) passes without a distance query; `last` holds that one.
-  struct ClearRef {
-    bool have = false;
-    Vector7d q = Vector7d::Zero();
-    double distance_m = 0.0;   // a lower bound on the distance at q
-  };
-  bool clearOfTable(const Vector7d& q, std::string* why, ClearRef& last) const;
   double nextTick_s(double t_s) const;
 
   proto::AnalyticPlayerConfig cfg_;
   arm::ArmInterface& arm_;
   HitPlanner planner_;
   Vector7d rest_, qd_max_;
-  // The robot's own model of its links and the table (the task's geometry): strokes that
-  // would bring a link within stop distance + margin of it are not started (the arm's own
-  // guard would stop them).
-  arm::DhChain chain_;
-  std::unique_ptr<arm::TableGuard> guard_;
+  RobotTableModel table_;  // strokes that would come too close to the table are not started
   double clearance_m_ = 0.0;
   double period_s_ = 0.002;
   std::int64_t rate_hz_ = 500;
