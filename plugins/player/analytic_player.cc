@@ -149,13 +149,21 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   };
   std::array<Failed, 5> failed;
   int n_failed = 0;
+  // The return flight and the racket's aim do not depend on the seed: solved once (with drag
+  // this is the planner's costliest part), every attempt only solves the posture.
+  const HitPlan aimed = planner_.aim(t_hit, p, v, speed_scale_);
   for (int attempt = 0; attempt < 5 && !stroke; ++attempt) {
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
-    h = attempt == 0 ? planner_.plan(t_hit, p, v, seed, speed_scale_,
-                                     [this](const Vector7d& q) { return table_.distance_m(q); },
-                                     clearance_m_ + 0.03, &ik_memo)
-                     : planner_.plan(t_hit, p, v, seed, speed_scale_, {}, 0.0, &ik_memo);
+    h = aimed;
+    if (h.reason.empty()) {
+      if (attempt == 0) {
+        planner_.reach(h, seed, [this](const Vector7d& q) { return table_.distance_m(q); },
+                       clearance_m_ + 0.03, &ik_memo);
+      } else {
+        planner_.reach(h, seed, {}, 0.0, &ik_memo);
+      }
+    }
     if (!h.ok) {
       why = h.reason;
       if (attempt == 0 && h.reason.find("unreachable") == std::string::npos) break;

@@ -33,6 +33,13 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
                          const Eigen::Vector3d& v_in, const Vector7d& q_seed,
                          double speed_scale, const Clearance& clearance,
                          double wanted_m, kinematics::IkRunMemo* ik_memo) const {
+  HitPlan h = aim(t_hit_s, p_ball, v_in, speed_scale);
+  if (h.reason.empty()) reach(h, q_seed, clearance, wanted_m, ik_memo);
+  return h;
+}
+
+HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eigen::Vector3d& v_in,
+                        double speed_scale) const {
   HitPlan h;
   h.t_hit_s = t_hit_s;
   h.p_ball_W = p_ball;
@@ -66,6 +73,11 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
   h.racket.v_W *= speed_scale;
   // The racket centre sits behind the ball along the normal at the moment of contact.
   h.p_racket_W = p_ball - (cfg_.ball_radius_m() + 0.5 * cfg_.racket_thickness_m()) * h.racket.n_W;
+  return h;
+}
+
+void HitPlanner::reach(HitPlan& h, const Vector7d& q_seed, const Clearance& clearance,
+                       double wanted_m, kinematics::IkRunMemo* ik_memo) const {
   kinematics::IkOptions o;
   o.posture = rest_;
   o.limit_margin_rad = cfg_.limit_margin_rad();
@@ -101,7 +113,7 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
     os << "unreachable: IK residual " << ik.position_error_m << " m, " << ik.angle_error_rad
        << " rad";
     h.reason = os.str();
-    return h;
+    return;
   }
   // Joint velocity at the hit: the least-norm q̇ with racket velocity v_R and no rotation.
   Eigen::Isometry3d X;
@@ -116,11 +128,10 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
       std::ostringstream os;
       os << "unreachable: joint " << i + 1 << " would need " << h.qd_hit[i] << " rad/s at the hit";
       h.reason = os.str();
-      return h;
+      return;
     }
   }
   h.ok = true;
-  return h;
 }
 
 StrokeTrajectory::StrokeTrajectory(std::vector<arm::QuinticTrajectory> segments)

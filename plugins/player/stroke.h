@@ -63,6 +63,16 @@ class HitPlanner {
                const Vector7d& q_seed, double speed_scale = 1.0, const Clearance& clearance = {},
                double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr) const;
 
+  /// plan() in its two parts, for a caller that tries several seeds for one ball: aim() is
+  /// the return flight and the racket's velocity, normal and position at the hit (it depends
+  /// on neither the seed nor the clearance; `reason` is set if no return clears the net), and
+  /// reach() the hitting posture for an aimed plan (IK, joint velocities; sets `ok` or
+  /// `reason`). plan(…) == reach(aim(…), …), bit for bit.
+  HitPlan aim(double t_hit_s, const Eigen::Vector3d& p_ball_W, const Eigen::Vector3d& v_in_W,
+              double speed_scale = 1.0) const;
+  void reach(HitPlan& aimed, const Vector7d& q_seed, const Clearance& clearance = {},
+             double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr) const;
+
   const kinematics::WamKinematics& kinematics() const { return kin_; }
   const proto::AnalyticPlayerConfig& config() const { return cfg_; }
   const FlightModel& flight() const { return flight_; }

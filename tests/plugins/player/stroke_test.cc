@@ -55,9 +55,11 @@ TEST(HitPlanner, UnreachableBallIsRefusedWithAReason) {
 }
 
 // The player's sequence of plans for one ball (the first with a clearance that asks for
-// every extra seed, then the rest posture with joint 1 or 3 turned ±0.5 rad) sharing one IK
-// memo: each plan is the one made without it, bit for bit, reachable or not.
-TEST(HitPlanner, PlansSharingAnIkMemoAreTheSameBitForBit) {
+// every extra seed, then the rest posture with joint 1 or 3 turned ±0.5 rad), made as the
+// player makes them: the ball aimed once (aim), each seed's posture solved on that aim
+// (reach) sharing one IK memo. Each plan is plan()'s without the memo, bit for bit,
+// reachable or not.
+TEST(HitPlanner, OneAimAndPlansSharingAnIkMemoAreTheSameBitForBit) {
   Fixture f;
   const HitPlanner planner = f.planner();
   // Any deterministic clearance; `wanted` above it everywhere makes plan try every seed.
@@ -67,17 +69,24 @@ TEST(HitPlanner, PlansSharingAnIkMemoAreTheSameBitForBit) {
     for (double z = -0.75; z <= -0.24; z += 0.25) {
       const Eigen::Vector3d p(x, 0.0, z), v(-0.3, 3.6, 0.4);
       kinematics::IkRunMemo memo;
+      const HitPlan aimed = planner.aim(1.0, p, v);
       for (int attempt = 0; attempt < 5; ++attempt) {
         Vector7d seed = f.rest;
         if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
         const HitPlan a = attempt == 0 ? planner.plan(1.0, p, v, seed, 1.0, clearance, 2.0)
                                        : planner.plan(1.0, p, v, seed);
-        const HitPlan b = attempt == 0 ? planner.plan(1.0, p, v, seed, 1.0, clearance, 2.0, &memo)
-                                       : planner.plan(1.0, p, v, seed, 1.0, {}, 0.0, &memo);
+        HitPlan b = aimed;
+        ASSERT_TRUE(b.reason.empty()) << b.reason;
+        if (attempt == 0) {
+          planner.reach(b, seed, clearance, 2.0, &memo);
+        } else {
+          planner.reach(b, seed, {}, 0.0, &memo);
+        }
         EXPECT_EQ(a.ok, b.ok);
         EXPECT_EQ(a.reason, b.reason);
         EXPECT_EQ(std::memcmp(a.q_hit.data(), b.q_hit.data(), sizeof(double) * 7), 0);
         EXPECT_EQ(std::memcmp(a.qd_hit.data(), b.qd_hit.data(), sizeof(double) * 7), 0);
+        EXPECT_EQ(std::memcmp(a.v_out_W.data(), b.v_out_W.data(), sizeof(double) * 3), 0);
         ++(a.ok ? ok : refused);
       }
       EXPECT_GT(memo.hits(), 0);
