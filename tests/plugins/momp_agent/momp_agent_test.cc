@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include "apps/builder.h"
 #include "apps/movement_library.h"
@@ -46,9 +49,14 @@ const std::string& libraryPath() {
     app::LibraryOptions lo;
     lo.successful_only = true;
     const app::LibraryBuild b = app::buildMovementLibrary(records, "momp-teacher seed=5", "t", lo);
-    const std::string p =
-        (std::filesystem::temp_directory_path() / "ttsim_momp_agent_test_library.pb").string();
-    tp::writeLibrary(b.library, p);
+    // ctest runs every test of this file as its own process, two at a time: each writes its
+    // own copy and renames it into place (atomic), so no process reads a half-written file.
+    const auto dir = std::filesystem::temp_directory_path();
+    const std::string p = (dir / "ttsim_momp_agent_test_library.pb").string();
+    const std::string mine =
+        (dir / ("ttsim_momp_agent_test_library.pb." + std::to_string(::getpid()))).string();
+    tp::writeLibrary(b.library, mine);
+    std::filesystem::rename(mine, p);
     return p;
   }();
   return path;
