@@ -32,6 +32,12 @@ Vector7d qdMaxOf(const proto::ArmParams& p) {
   return q;
 }
 
+Vector7d qddMaxOf(const proto::ArmParams& p) {
+  Vector7d a;
+  for (int i = 0; i < 7; ++i) a[i] = p.joint(i).acceleration_max_radps2();
+  return a;
+}
+
 double nextControlTick_s(double t_s, std::int64_t rate_hz) {
   const TimeNs ns = secondsToNs(t_s);
   const TimeNs period = kNsPerSecond / rate_hz;

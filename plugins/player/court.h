@@ -14,9 +14,10 @@ namespace ttsim::player {
 /// The net and the target (the player's own target if set, else the referee's, else the centre of
 /// the opponent's court) from the scenario's table and referee.
 CourtModel courtOf(const proto::Scenario& scenario, const proto::AnalyticPlayerConfig& config);
-/// The arm's rest posture and joint velocity limits.
+/// The arm's rest posture, joint velocity limits [rad/s] and acceleration limits [rad/s²].
 Vector7d restOf(const proto::ArmParams& params);
 Vector7d qdMaxOf(const proto::ArmParams& params);
+Vector7d qddMaxOf(const proto::ArmParams& params);
 /// The first control tick (of a `rate_hz` grid from trial time 0) at or after t [s]: where a
 /// command issued at t takes effect (at a tick itself, decide precedes actuate: that tick).
 double nextControlTick_s(double t_s, std::int64_t rate_hz);

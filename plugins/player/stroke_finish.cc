@@ -118,10 +118,4 @@ std::shared_ptr<const arm::JointTrajectory> planStrokeOrBrake(
   return finished;
 }
 
-Vector7d qddMaxOf(const proto::ArmParams& p) {
-  Vector7d a;
-  for (int i = 0; i < 7; ++i) a[i] = p.joint(i).acceleration_max_radps2();
-  return a;
-}
-
 }  // namespace ttsim::player

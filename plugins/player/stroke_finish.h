@@ -17,7 +17,6 @@
 #include <memory>
 #include <string>
 
-#include "arm.pb.h"
 #include "models/arm/trajectory.h"
 #include "plugins/player/stroke.h"
 
@@ -90,8 +89,5 @@ std::shared_ptr<const arm::JointTrajectory> planStrokeOrBrake(
     const Vector7d& qd_max, double velocity_margin, double limit_margin_rad,
     const Vector7d& qdd_max_radps2, const FinishOptions& options, std::string* why,
     bool* braked = nullptr, const ClearanceCheck& clear = {});
-
-/// Acceleration limits of an arm (size 7) [rad/s²].
-Vector7d qddMaxOf(const proto::ArmParams& params);
 
 }  // namespace ttsim::player
