@@ -107,7 +107,7 @@ bool BallDynamics::propagateToPlaneDragFree(Vector6d& x, double y_plane, double 
 bool BallDynamics::propagateToPlane(Vector6d& x, double y_plane, double max_time, double& t) const {
   if (c_.drag_k_per_m() == 0.0) return propagateToPlaneDragFree(x, y_plane, max_time, t);
   t = 0.0;
-  const double h = c_.step_s();
+  const double h = c_.predict_step_s();
   if (x[1] >= y_plane) return false;
   while (t < max_time) {
     const Vector6d next = bounceIfNeeded(x, step(x, h), h);
@@ -133,9 +133,10 @@ bool BallDynamics::propagateToPlane(Vector6d& x, double y_plane, double max_time
 
 BallEkf::BallEkf(const proto::BallEstimatorConfig& config) : dyn_(config) {
   if (!(config.meas_sigma_m() > 0) || !(config.accel_psd() > 0) || !(config.gate_chi2() > 0) ||
-      !(config.step_s() > 0) || config.init_frames() < 2) {
+      !(config.step_s() > 0) || !(config.predict_step_s() > 0) || config.init_frames() < 2) {
     throw std::invalid_argument(
-        "BallEstimatorConfig: expected meas_sigma_m, accel_psd, gate_chi2, step_s > 0 and init_frames >= 2");
+        "BallEstimatorConfig: expected meas_sigma_m, accel_psd, gate_chi2, step_s, predict_step_s > 0 "
+        "and init_frames >= 2");
   }
 }
 

@@ -65,6 +65,7 @@ void AnalyticPlayer::onTrialStart(EngineContext& ctx) {
   }
   stroke_.reset();
   plan_ = HitPlan{};
+  aim_memo_ = AimMemo{};
   planned_ = gave_up_ = contact_ = ik_failed_ = false;
   replans_ = 0;
   unreachable_.clear();
@@ -151,7 +152,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   int n_failed = 0;
   // The return flight and the racket's aim do not depend on the seed: solved once (with drag
   // this is the planner's costliest part), every attempt only solves the posture.
-  const HitPlan aimed = planner_.aim(t_hit, p, v, speed_scale_);
+  const HitPlan aimed = planner_.aim(t_hit, p, v, speed_scale_, &aim_memo_);
   for (int attempt = 0; attempt < 5 && !stroke; ++attempt) {
     Vector7d seed = attempt == 0 ? first_seed : rest_;
     if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;

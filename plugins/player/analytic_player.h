@@ -59,6 +59,7 @@ class AnalyticPlayer final : public Component {
   double speed_scale_ = 1.0, timing_offset_s_ = 0.0;
   std::shared_ptr<const StrokeTrajectory> stroke_;
   HitPlan plan_;
+  AimMemo aim_memo_;   // this ball's return flights, the next estimate's starts
   bool planned_ = false, gave_up_ = false;
   // The last prediction found out of the IK's reach (before any plan): a later one within
   // the re-planning tolerances of it is not solved again.

@@ -5,8 +5,14 @@
 // Theory:
 //   flight      ṗ = v,  v̇ = −g e_z − k‖v‖v  (no spin), RK4 with a fixed step.
 //   shooting    v_out such that the ball is at the target after exactly T: Newton on the
-//               3×3 miss map with a central-difference Jacobian, from the drag-free solution
-//               v = (p_T − p_0)/T + ½ g T e_z.
+//               3×3 miss map p(T; v₀) − p_T from the drag-free solution
+//               v = (p_T − p_0)/T + ½ g T e_z. Its Jacobian ∂p(T)/∂v₀ is exact: the
+//               variational equations Ṡ_p = S_v, Ṡ_v = A(v) S_v with
+//               A = ∂a/∂v = −k(‖v‖ I + v vᵀ/‖v‖), S(0) = [0; I], integrated by the same RK4
+//               steps as the flight (one flight per iteration instead of seven).
+//   net height  from the converged flight's own steps: the step that crosses the plane, and
+//               the crossing inside it on the cubic Hermite of its end points (p, v) — exact
+//               for the drag-free parabola.
 //   racket law  v⁺ = v⁻ + (1 + ε)[n·(v_R − v⁻)] n  (normal restitution ε relative to the
 //               racket; no tangential impulse, as the world's racket with friction 0):
 //               n = (v_out − v_in)/‖v_out − v_in‖ and the racket's normal speed
@@ -20,6 +26,8 @@ namespace ttsim::player {
 struct FlightModel {
   double g_mps2 = 9.81;
   double drag_k_per_m = 0.1414;
+  /// RK4 step [s]. At 2 ms the landing after 1 s is within 1e-11 m of a 0.2 ms reference, at
+  /// 10 ms within 3e-9 m, at 20 ms within 4e-8 m (drag 0.1414 1/m, 4–8 m/s).
   double step_s = 0.002;
 };
 
@@ -31,6 +39,31 @@ void fly(const FlightModel& model, Eigen::Vector3d& p, Eigen::Vector3d& v, doubl
 bool solveOutgoingVelocity(const FlightModel& model, const Eigen::Vector3d& p0,
                            const Eigen::Vector3d& target, double duration_s,
                            Eigen::Vector3d& v_out);
+
+/// The return flight of duration_s from p0 to target, and its height where it crosses
+/// y = plane_y_m (NaN if it does not within duration_s).
+struct ReturnFlight {
+  bool ok = false;             ///< Newton reached 1e-6 m within 30 iterations
+  Eigen::Vector3d v_out = Eigen::Vector3d::Zero();
+  double z_at_plane_m = 0.0;
+  int iterations = 0;          ///< flights integrated
+};
+
+/// Shoots from `v_start` (e.g. the drag-free solution, or a neighbouring flight time's answer
+/// corrected to this one) with the exact Jacobian; the net height is read off the last flight,
+/// so a converged answer costs one flight per Newton iteration and nothing more.
+/// With `jacobian` (∂p(T)/∂v₀ at a nearby answer, e.g. the previous estimate's) the first
+/// iterations are chord steps with it, on plain flights (a third of the cost); if they have
+/// not converged after four, Newton goes on with the exact Jacobian. On success `jacobian`
+/// (if given) holds the Jacobian used last.
+ReturnFlight solveReturnFlight(const FlightModel& model, const Eigen::Vector3d& p0,
+                               const Eigen::Vector3d& target, double duration_s,
+                               double plane_y_m, const Eigen::Vector3d& v_start,
+                               Eigen::Matrix3d* jacobian = nullptr);
+
+/// The drag-free start of the shooting: (target − p0)/T + ½ g T e_z.
+Eigen::Vector3d ballisticVelocity(const FlightModel& model, const Eigen::Vector3d& p0,
+                                  const Eigen::Vector3d& target, double duration_s);
 
 /// Height of the flight from (p0, v0) where it crosses y = y_plane (NaN if it does not
 /// within max_s).

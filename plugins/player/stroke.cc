@@ -3,6 +3,7 @@
 #include "plugins/player/stroke_finish.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -16,6 +17,11 @@ HitPlanner::HitPlanner(const proto::AnalyticPlayerConfig& config,
     : cfg_(config), kin_(kin), court_(court), qd_max_(qd_max), rest_(rest) {
   flight_.g_mps2 = cfg_.gravity_mps2();
   flight_.drag_k_per_m = cfg_.drag_k_per_m();
+  flight_.step_s = cfg_.flight_step_s();
+  if (!(flight_.step_s > 0.0 && flight_.step_s <= 0.05)) {
+    throw std::invalid_argument("flight_step_s = " + std::to_string(flight_.step_s) +
+                                ": expected a step in (0, 0.05] s");
+  }
   if (!(cfg_.flight_time_min_s() > 0 && cfg_.flight_time_max_s() >= cfg_.flight_time_min_s() &&
         cfg_.flight_time_step_s() > 0)) {
     throw std::invalid_argument(
@@ -39,7 +45,7 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
 }
 
 HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eigen::Vector3d& v_in,
-                        double speed_scale) const {
+                        double speed_scale, AimMemo* memo) const {
   HitPlan h;
   h.t_hit_s = t_hit_s;
   h.p_ball_W = p_ball;
@@ -51,11 +57,43 @@ HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eig
   const int n = static_cast<int>(
       std::floor((cfg_.flight_time_max_s() - cfg_.flight_time_min_s()) / cfg_.flight_time_step_s() +
                  1e-9));
+  // With drag, each flight time's shooting starts from the memo's answer for it, else from
+  // its ballistic velocity plus the previous flight time's drag correction (which changes
+  // slowly with T), and reads the net height off its own last flight.
+  const bool drag = flight_.drag_k_per_m != 0.0;
+  if (memo && drag) {
+    memo->v_out.resize(n + 1, Eigen::Vector3d::Constant(std::nan("")));
+    memo->jacobian.resize(n + 1, Eigen::Matrix3d::Constant(std::nan("")));
+  }
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();
   for (int i = 0; i <= n; ++i) {
     const double T = cfg_.flight_time_min_s() + i * cfg_.flight_time_step_s();
     Eigen::Vector3d v_out;
-    if (!solveOutgoingVelocity(flight_, p_ball, court_.target_W, T, v_out)) continue;
-    const double z_net = heightAtPlane(flight_, p_ball, v_out, court_.net_y_m, T + 0.1);
+    double z_net;
+    if (drag) {
+      const Eigen::Vector3d v0 = ballisticVelocity(flight_, p_ball, court_.target_W, T);
+      const bool warm = memo && memo->v_out[i].allFinite() && memo->jacobian[i].allFinite();
+      const Eigen::Vector3d start =
+          warm ? Eigen::Vector3d(memo->v_out[i] -
+                                 memo->jacobian[i].partialPivLu().solve(p_ball - memo->p_ball_W))
+               : Eigen::Vector3d(v0 + correction);
+      const ReturnFlight r = solveReturnFlight(flight_, p_ball, court_.target_W, T,
+                                               court_.net_y_m, start,
+                                               memo ? &memo->jacobian[i] : nullptr);
+      if (memo && !r.ok) {
+        memo->v_out[i] = Eigen::Vector3d::Constant(std::nan(""));
+        memo->jacobian[i] = Eigen::Matrix3d::Constant(std::nan(""));
+      } else if (memo) {
+        memo->v_out[i] = r.v_out;
+      }
+      if (!r.ok) continue;
+      correction = r.v_out - v0;
+      v_out = r.v_out;
+      z_net = r.z_at_plane_m;
+    } else {
+      if (!solveOutgoingVelocity(flight_, p_ball, court_.target_W, T, v_out)) continue;
+      z_net = heightAtPlane(flight_, p_ball, v_out, court_.net_y_m, T + 0.1);
+    }
     if (!(z_net >= clear_z)) continue;
     if ((v_out - v_in).norm() == 0.0) continue;
     const RacketAim aim = racketFor(v_in, v_out, eps);
@@ -66,6 +104,7 @@ HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eig
       h.racket = aim;
     }
   }
+  if (memo && drag) memo->p_ball_W = p_ball;
   if (!std::isfinite(best_speed)) {
     h.reason = "no return flight clears the net";
     return h;

@@ -40,6 +40,19 @@ struct HitPlan {
   Vector7d qd_hit = Vector7d::Zero();
 };
 
+/// The return flights one aim() solved, per candidate flight time: the next aim() for the
+/// same ball starts its shooting from them. Between two estimates the prediction moves by
+/// millimetres. The flight does not depend on where it starts, p(T) = p₀ + F(v₀), so moving
+/// the hitting point by Δ moves the landing by exactly Δ: the next start is the previous
+/// answer corrected by one chord step, −J⁻¹Δ, and one or two plain flights confirm it
+/// (instead of three or four flights with the sensitivity). The answers agree within the shooting's 1e-6 m tolerance either way; keep one memo
+/// per ball (reset it at each trial) so a plan depends only on that ball's estimates.
+struct AimMemo {
+  Eigen::Vector3d p_ball_W = Eigen::Vector3d::Zero();   ///< the hitting point they were for
+  std::vector<Eigen::Vector3d> v_out;      ///< the converged velocity, or NaN
+  std::vector<Eigen::Matrix3d> jacobian;   ///< ∂p(T)/∂v₀ there (chord steps), or NaN
+};
+
 class HitPlanner {
  public:
   /// @throws std::invalid_argument for inconsistent stage or flight-time settings.
@@ -68,8 +81,9 @@ class HitPlanner {
   /// on neither the seed nor the clearance; `reason` is set if no return clears the net), and
   /// reach() the hitting posture for an aimed plan (IK, joint velocities; sets `ok` or
   /// `reason`). plan(…) == reach(aim(…), …), bit for bit.
+  /// `memo` (optional, used only with drag): the previous aim's flights for this ball.
   HitPlan aim(double t_hit_s, const Eigen::Vector3d& p_ball_W, const Eigen::Vector3d& v_in_W,
-              double speed_scale = 1.0) const;
+              double speed_scale = 1.0, AimMemo* memo = nullptr) const;
   void reach(HitPlan& aimed, const Vector7d& q_seed, const Clearance& clearance = {},
              double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr) const;
 

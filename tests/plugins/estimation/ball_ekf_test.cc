@@ -2,6 +2,8 @@
 // camera model.
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <cstdio>
 #include <vector>
@@ -62,6 +64,35 @@ TEST(BallEkf, NoiseFreeFramesOfItsOwnModelArePredictedToMillimetres) {
 // Without drag the predictor flies in closed form; the RK4 steps (a drag of 1e-14 1/m takes
 // that path and changes a 1 s flight by far less than a nanometre) must agree with it: through
 // the bounce, past the table's end without one, and not at all when the ball flies away.
+// The predictor's coarse step (predict_step_s, 20 ms) against a 0.5 ms integration of the
+// same model, through the table bounce: the crossing agrees to well under a micrometre and a
+// microsecond, so the step costs nothing the cameras could see.
+TEST(BallDynamics, CoarsePredictorStepAgreesWithAFineOneThroughTheBounce) {
+  proto::BallEstimatorConfig coarse_c, fine_c;
+  fine_c.set_predict_step_s(0.0005);
+  ASSERT_EQ(coarse_c.predict_step_s(), 0.02);
+  const BallDynamics coarse(coarse_c), fine(fine_c);
+  int bounced = 0;
+  for (double vz : {-1.5, 0.0, 1.0}) {
+    for (double vy : {3.0, 4.5}) {
+      Vector6d x0;
+      x0 << 0.1, -3.2, -0.6, -0.3, vy, vz;
+      Vector6d a = x0, b = x0;
+      double ta = 0, tb = 0;
+      ASSERT_TRUE(coarse.propagateToPlane(a, -0.2, 2.0, ta)) << vy << " " << vz;
+      ASSERT_TRUE(fine.propagateToPlane(b, -0.2, 2.0, tb)) << vy << " " << vz;
+      EXPECT_LT((a - b).head<3>().norm(), 1e-6) << vy << " " << vz;
+      EXPECT_LT((a - b).tail<3>().norm(), 1e-5) << vy << " " << vz;
+      EXPECT_NEAR(ta, tb, 1e-6) << vy << " " << vz;
+      bounced += a[5] > x0[5] - 9.81 * ta + 1.0;   // v_z well above the bounce-free value
+    }
+  }
+  EXPECT_GT(bounced, 0);
+  proto::BallEstimatorConfig bad;
+  bad.set_predict_step_s(0.0);
+  EXPECT_THROW(BallEkf{bad}, std::invalid_argument);
+}
+
 TEST(BallDynamics, DragFreeClosedFormAgreesWithTheIntegrator) {
   proto::BallEstimatorConfig c;
   c.set_table_z_top_m(-0.91);

@@ -43,7 +43,99 @@ TEST(ReturnPlanner, HeightAtPlaneOfAParabola) {
   const Eigen::Vector3d p0(0, 0, 0), v0(0, -4, 2);
   // Crosses y = -1 at t = 0.25 s: z = 2·0.25 − ½ g 0.25².
   const double z = heightAtPlane(m, p0, v0, -1.0, 2.0);
-  EXPECT_NEAR(z, 0.5 - 0.5 * m.g_mps2 * 0.0625, 1e-4);  // linear interpolation in a 2 ms step
+  EXPECT_NEAR(z, 0.5 - 0.5 * m.g_mps2 * 0.0625, 1e-12);  // closed form
+  // Integrated (a drag of 1e-14 1/m takes the RK4 path) at a coarse step: the crossing on the
+  // cubic Hermite of the step's end points is exact for the parabola.
+  FlightModel coarse = m;
+  coarse.drag_k_per_m = 1e-14;
+  coarse.step_s = 0.02;
+  EXPECT_NEAR(heightAtPlane(coarse, p0, v0, -1.0, 2.0), z, 1e-9);
+}
+
+// The shooting's Jacobian from the variational equations is the derivative of the flight:
+// against central differences of fly() (same steps), to the differences' own accuracy.
+TEST(ReturnPlanner, VariationalJacobianIsTheFlightsDerivative) {
+  FlightModel m;
+  m.step_s = 0.02;
+  const Eigen::Vector3d p0(0.05, 0.0, -0.4), target(0.1, -2.3, -0.89);
+  for (double T : {0.45, 0.7, 1.0}) {
+    const Eigen::Vector3d v = ballisticVelocity(m, p0, target, T);
+    Eigen::Matrix3d J = Eigen::Matrix3d::Constant(std::nan(""));
+    // One chord-free solve fills J with the exact Jacobian at its answer.
+    const ReturnFlight r = solveReturnFlight(m, p0, target, T, -1.67, v, &J);
+    ASSERT_TRUE(r.ok) << T;
+    Eigen::Matrix3d fd;
+    const double e = 1e-5;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d a = r.v_out, b = r.v_out, pa = p0, pb = p0;
+      a[k] += e;
+      b[k] -= e;
+      fly(m, pa, a, T);
+      fly(m, pb, b, T);
+      fd.col(k) = (pa - pb) / (2 * e);
+    }
+    // J is at the last Newton iterate, within 1e-6 m of the answer's flight: far closer than
+    // the differences resolve.
+    EXPECT_LT((J - fd).norm(), 1e-6 * fd.norm()) << T;
+  }
+}
+
+// The new shooting lands where the old one aimed: fly() of its answer (the same integrator)
+// is on the target, a 0.2 ms integration of it within 1e-6 m too (the coarse step's own error
+// is ~4e-8 m), and its net height is heightAtPlane's of the same flight.
+TEST(ReturnPlanner, ShootingWithTheExactJacobianLandsOnTarget) {
+  FlightModel m, fine;
+  m.step_s = 0.02;
+  fine.step_s = 0.0002;
+  const Eigen::Vector3d target(0.0, -2.355, -0.89);
+  for (const Eigen::Vector3d& p0 : {Eigen::Vector3d(0.05, 0.0, -0.4), Eigen::Vector3d(-0.5, 0.1, -0.25),
+                                     Eigen::Vector3d(0.3, -0.1, -0.6)}) {
+    for (double T : {0.45, 0.6, 0.8, 1.0}) {
+      const ReturnFlight r =
+          solveReturnFlight(m, p0, target, T, -1.67, ballisticVelocity(m, p0, target, T));
+      ASSERT_TRUE(r.ok) << T;
+      EXPECT_LE(r.iterations, 6) << T;   // quadratic convergence from the ballistic start
+      Eigen::Vector3d p = p0, v = r.v_out;
+      fly(m, p, v, T);
+      EXPECT_LT((p - target).norm(), 1e-6) << T;
+      p = p0;
+      v = r.v_out;
+      fly(fine, p, v, T);
+      EXPECT_LT((p - target).norm(), 1.5e-6) << T;
+      EXPECT_NEAR(r.z_at_plane_m, heightAtPlane(fine, p0, r.v_out, -1.67, T), 1e-6) << T;
+      // The old entry point gives the same answer.
+      Eigen::Vector3d v_old;
+      ASSERT_TRUE(solveOutgoingVelocity(m, p0, target, T, v_old));
+      EXPECT_LT((v_old - r.v_out).norm(), 1e-12) << T;
+    }
+  }
+}
+
+// Chord steps with a Jacobian from a nearby answer converge to the same answer (within the
+// tolerance), on plain flights, and a useless Jacobian falls back to Newton.
+TEST(ReturnPlanner, ChordStepsFromANeighbouringAnswerConverge) {
+  FlightModel m;
+  m.step_s = 0.02;
+  const Eigen::Vector3d target(0.0, -2.355, -0.89), p0(0.05, 0.0, -0.4), moved(0.053, 0.0, -0.402);
+  const double T = 0.7;
+  Eigen::Matrix3d J = Eigen::Matrix3d::Constant(std::nan(""));
+  const ReturnFlight a = solveReturnFlight(m, p0, target, T, -1.67, ballisticVelocity(m, p0, target, T), &J);
+  ASSERT_TRUE(a.ok);
+  // The flight does not depend on where it starts: the moved point's answer is one chord
+  // step away, −J⁻¹(moved − p0).
+  const Eigen::Vector3d start = a.v_out - J.partialPivLu().solve(moved - p0);
+  Eigen::Matrix3d J_chord = J;
+  const ReturnFlight b = solveReturnFlight(m, moved, target, T, -1.67, start, &J_chord);
+  const ReturnFlight cold =
+      solveReturnFlight(m, moved, target, T, -1.67, ballisticVelocity(m, moved, target, T));
+  ASSERT_TRUE(b.ok);
+  ASSERT_TRUE(cold.ok);
+  EXPECT_LE(b.iterations, 2);
+  EXPECT_LT((b.v_out - cold.v_out).norm(), 1e-5);
+  Eigen::Matrix3d bad = Eigen::Matrix3d::Identity() * 1e3;   // far from ∂p/∂v₀ ≈ T I
+  const ReturnFlight c = solveReturnFlight(m, moved, target, T, -1.67, start, &bad);
+  ASSERT_TRUE(c.ok);
+  EXPECT_LT((c.v_out - cold.v_out).norm(), 1e-5);
 }
 
 // The drag-free closed forms against the integrator they replace (a drag of 1e-14 1/m

@@ -47,6 +47,40 @@ TEST(HitPlanner, JointHitStateRealisesTheRacketPlan) {
             f.court.net_top_z_m + f.cfg.ball_radius_m() + f.cfg.net_clearance_m());
 }
 
+// With drag, a ball's successive aims share a memo (the player's re-plans as its prediction
+// moves): each is the memo-free aim up to the shooting's tolerance, with the same flight time.
+TEST(HitPlanner, AimMemoKeepsEachAimWithinTheShootingTolerance) {
+  Fixture f;   // drag on (the config's default)
+  const HitPlanner planner = f.planner();
+  AimMemo memo;
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::Vector3d p(0.05 + 0.002 * k, 0.0, -0.45 - 0.001 * k), v(-0.3, 3.6, 0.4 - 0.01 * k);
+    const double t_hit = 1.0 + 0.001 * k;
+    const HitPlan cold = planner.aim(t_hit, p, v);
+    const HitPlan warm = planner.aim(t_hit, p, v, 1.0, &memo);
+    ASSERT_EQ(cold.reason, warm.reason) << k;
+    EXPECT_EQ(cold.flight_time_s, warm.flight_time_s) << k;
+    EXPECT_LT((cold.v_out_W - warm.v_out_W).norm(), 1e-5) << k;
+    Eigen::Vector3d q = p, w = warm.v_out_W;
+    fly(planner.flight(), q, w, warm.flight_time_s);
+    EXPECT_LT((q - f.court.target_W).norm(), 1e-6) << k;
+  }
+  ASSERT_EQ(memo.v_out.size(), 12u);
+}
+
+TEST(HitPlanner, RejectsABadFlightStep) {
+  Fixture f;
+  for (double step : {0.0, -0.01, 0.06}) {
+    f.cfg.set_flight_step_s(step);
+    try {
+      f.planner();
+      ADD_FAILURE() << step;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("flight_step_s"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(HitPlanner, UnreachableBallIsRefusedWithAReason) {
   Fixture f;
   const HitPlan h = f.planner().plan(1.0, {1.6, 0.0, -0.45}, {0.0, 3.6, 0.4}, f.rest);
