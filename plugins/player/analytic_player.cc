@@ -136,73 +136,94 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   std::shared_ptr<const StrokeTrajectory> stroke;
   HitPlan h;
   const Vector7d first_seed = planned_ ? plan_.q_hit : rest_;
-  bool out_of_reach = false;  // the IK converged from no seed
-  // Every attempt solves the IK for the same racket target, and attempt 0 has already run
-  // most of the starts the later ones would (HitPlanner::plan's extra seeds, the IK's fixed
-  // restarts): one memo of those runs serves them all, with the same results.
-  kinematics::IkRunMemo ik_memo;
-  // Hitting configurations whose strokes all failed in this call, and why: an attempt whose
-  // IK lands on one of them again (its seed converges to the same solution, or falls back
-  // on the same restart) would build and check the very same strokes.
-  struct Failed {
-    Vector7d q_hit;
-    std::string why;
-  };
-  std::array<Failed, 5> failed;
-  int n_failed = 0;
-  // The return flight and the racket's aim do not depend on the seed: solved once (with drag
-  // this is the planner's costliest part), every attempt only solves the posture.
-  const HitPlan aimed = planner_.aim(t_hit, p, v, speed_scale_, &aim_memo_);
-  for (int attempt = 0; attempt < 5 && !stroke; ++attempt) {
-    Vector7d seed = attempt == 0 ? first_seed : rest_;
-    if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
-    h = aimed;
-    if (h.reason.empty()) {
-      if (attempt == 0) {
-        planner_.reach(h, seed, [this](const Vector7d& q) { return table_.distance_m(q); },
-                       clearance_m_ + 0.03, &ik_memo);
-      } else {
-        planner_.reach(h, seed, {}, 0.0, &ik_memo);
+  // The return flight and the racket's aim do not depend on the seed: solved once per
+  // estimate (with drag this is the planner's costliest part), every attempt only solves the
+  // posture. The slowest racket's flight time first; if no stroke to it can be executed,
+  // the next slowest ones (flight_time_fallbacks), each with its own attempts.
+  std::vector<HitPlan> aims = planner_.aimAll(t_hit, p, v, speed_scale_, &aim_memo_);
+  if (aims.empty()) aims.push_back(planner_.aim(t_hit, p, v, speed_scale_));   // its reason
+  const std::size_t n_aims = std::min<std::size_t>(
+      aims.size(), planned_ ? 1 : 1 + std::size_t{cfg_.flight_time_fallbacks()});
+  bool out_of_reach = true;  // the IK converged from no seed, for every flight time tried
+  std::string first_why;
+  for (std::size_t c = 0; c < n_aims && !stroke; ++c) {
+    const HitPlan& aimed = aims[c];
+    bool reach_out = false;
+    // Every attempt solves the IK for the same racket target, and attempt 0 has already run
+    // most of the starts the later ones would (HitPlanner::plan's extra seeds, the IK's fixed
+    // restarts): one memo of those runs serves them all, with the same results.
+    kinematics::IkRunMemo ik_memo;
+    // Hitting configurations whose strokes all failed in this call, and why: an attempt whose
+    // IK lands on one of them again (its seed converges to the same solution, or falls back
+    // on the same restart) would build and check the very same strokes.
+    struct Failed {
+      Vector7d q_hit;
+      std::string why;
+    };
+    std::array<Failed, 5> failed;
+    int n_failed = 0;
+    // A fallback flight time gets the first attempt only (the usual seed, and the extra
+    // seeds the clearance asks for): the other seeds' IK runs are most of a failed plan's
+    // cost and rarely give a stroke the first attempt did not.
+    const int attempts = c == 0 ? 5 : 1;
+    for (int attempt = 0; attempt < attempts && !stroke; ++attempt) {
+      Vector7d seed = attempt == 0 ? first_seed : rest_;
+      if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
+      h = aimed;
+      if (h.reason.empty()) {
+        if (attempt == 0) {
+          planner_.reach(h, seed, [this](const Vector7d& q) { return table_.distance_m(q); },
+                         clearance_m_ + 0.03, &ik_memo);
+        } else {
+          planner_.reach(h, seed, {}, 0.0, &ik_memo);
+        }
       }
-    }
-    if (!h.ok) {
-      why = h.reason;
-      if (attempt == 0 && h.reason.find("unreachable") == std::string::npos) break;
-      // Attempt 0 (with the clearance) has solved the IK from every seed the later attempts
-      // use (the rest posture with joint 1 or 3 turned ±0.5 rad, the same target and
-      // options) and from all their restarts: if none converged (HitPlanner::plan's "IK
-      // residual" reason), none of them can.
-      if (attempt == 0 && h.reason.rfind("unreachable: IK residual", 0) == 0) {
-        out_of_reach = true;
-        break;
+      if (!h.ok) {
+        why = h.reason;
+        if (attempt == 0 && h.reason.find("unreachable") == std::string::npos) break;
+        // Attempt 0 (with the clearance) has solved the IK from every seed the later attempts
+        // use (the rest posture with joint 1 or 3 turned ±0.5 rad, the same target and
+        // options) and from all their restarts: if none converged (HitPlanner::plan's "IK
+        // residual" reason), none of them can.
+        if (attempt == 0 && h.reason.rfind("unreachable: IK residual", 0) == 0) {
+          reach_out = true;
+          break;
+        }
+        continue;
       }
-      continue;
-    }
-    const Failed* seen = nullptr;
-    for (int k = 0; k < n_failed && !seen; ++k) {
-      if (std::memcmp(failed[k].q_hit.data(), h.q_hit.data(), sizeof(double) * 7) == 0) {
-        seen = &failed[k];
+      const Failed* seen = nullptr;
+      for (int k = 0; k < n_failed && !seen; ++k) {
+        if (std::memcmp(failed[k].q_hit.data(), h.q_hit.data(), sizeof(double) * 7) == 0) {
+          seen = &failed[k];
+        }
       }
+      if (seen) {
+        why = seen->why;
+        continue;
+      }
+      for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
+        StageTimes st = stages_;
+        st.backswing_fraction *= back;
+        st.follow_through_s *= ft;
+        RobotTableModel::Memo last;
+        stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
+                            cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
+                            [this, &last](const Vector7d& q, std::string* w) {
+                              return table_.clear(q, w, &last);
+                            });
+        if (stroke) break;
+      }
+      if (!stroke && n_failed < static_cast<int>(failed.size())) failed[n_failed++] = {h.q_hit, why};
+      if (planned_) break;  // re-planning: keep to the committed swivel
     }
-    if (seen) {
-      why = seen->why;
-      continue;
-    }
-    for (const auto& [back, ft] : {std::pair{1.0, 1.0}, {0.25, 1.0}, {0.0, 0.5}}) {
-      StageTimes st = stages_;
-      st.backswing_fraction *= back;
-      st.follow_through_s *= ft;
-      RobotTableModel::Memo last;
-      stroke = planStroke(h, t0, q0, qd0, qdd0, st, rest_, planner_.kinematics(), qd_max_,
-                          cfg_.velocity_margin(), cfg_.limit_margin_rad(), &why,
-                          [this, &last](const Vector7d& q, std::string* w) {
-                            return table_.clear(q, w, &last);
-                          });
-      if (stroke) break;
-    }
-    if (!stroke && n_failed < static_cast<int>(failed.size())) failed[n_failed++] = {h.q_hit, why};
-    if (planned_) break;  // re-planning: keep to the committed swivel
+    out_of_reach = out_of_reach && reach_out;
+    if (c == 0) first_why = why;
+    // Out of the IK's reach: the other flight times move the racket's target by a few
+    // centimetres and turn its normal; they are not tried (over 1,000 oracle serves with and
+    // without drag, trying them returned no more balls).
+    if (reach_out) break;
   }
+  if (!stroke) why = first_why;
   if (!stroke) {
     if (!planned_) {
       unreachable_ = why;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -46,14 +47,23 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
 
 HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eigen::Vector3d& v_in,
                         double speed_scale, AimMemo* memo) const {
+  std::vector<HitPlan> all = aimAll(t_hit_s, p_ball, v_in, speed_scale, memo);
+  if (!all.empty()) return all.front();
   HitPlan h;
   h.t_hit_s = t_hit_s;
   h.p_ball_W = p_ball;
   h.v_in_W = v_in;
+  h.reason = "no return flight clears the net";
+  return h;
+}
+
+std::vector<HitPlan> HitPlanner::aimAll(double t_hit_s, const Eigen::Vector3d& p_ball,
+                                        const Eigen::Vector3d& v_in, double speed_scale,
+                                        AimMemo* memo) const {
+  std::vector<HitPlan> all;
   const double eps = cfg_.racket_restitution();
   const double clear_z = court_.net_top_z_m + cfg_.ball_radius_m() + cfg_.net_clearance_m();
-  // The return flight: the candidate flight time that clears the net with the slowest racket.
-  double best_speed = std::numeric_limits<double>::infinity();
+  // The return flights: every candidate flight time that clears the net, slowest racket first.
   const int n = static_cast<int>(
       std::floor((cfg_.flight_time_max_s() - cfg_.flight_time_min_s()) / cfg_.flight_time_step_s() +
                  1e-9));
@@ -96,23 +106,27 @@ HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eig
     }
     if (!(z_net >= clear_z)) continue;
     if ((v_out - v_in).norm() == 0.0) continue;
-    const RacketAim aim = racketFor(v_in, v_out, eps);
-    if (aim.v_W.norm() < best_speed) {
-      best_speed = aim.v_W.norm();
-      h.flight_time_s = T;
-      h.v_out_W = v_out;
-      h.racket = aim;
-    }
+    HitPlan h;
+    h.t_hit_s = t_hit_s;
+    h.p_ball_W = p_ball;
+    h.v_in_W = v_in;
+    h.flight_time_s = T;
+    h.v_out_W = v_out;
+    h.racket = racketFor(v_in, v_out, eps);
+    all.push_back(h);
   }
   if (memo && drag) memo->p_ball_W = p_ball;
-  if (!std::isfinite(best_speed)) {
-    h.reason = "no return flight clears the net";
-    return h;
+  // Slowest racket first; among equal speeds the shorter flight (a stable sort of the flight
+  // times' order).
+  std::stable_sort(all.begin(), all.end(), [](const HitPlan& a, const HitPlan& b) {
+    return a.racket.v_W.norm() < b.racket.v_W.norm();
+  });
+  for (HitPlan& h : all) {
+    h.racket.v_W *= speed_scale;
+    // The racket centre sits behind the ball along the normal at the moment of contact.
+    h.p_racket_W = p_ball - (cfg_.ball_radius_m() + 0.5 * cfg_.racket_thickness_m()) * h.racket.n_W;
   }
-  h.racket.v_W *= speed_scale;
-  // The racket centre sits behind the ball along the normal at the moment of contact.
-  h.p_racket_W = p_ball - (cfg_.ball_radius_m() + 0.5 * cfg_.racket_thickness_m()) * h.racket.n_W;
-  return h;
+  return all;
 }
 
 void HitPlanner::reach(HitPlan& h, const Vector7d& q_seed, const Clearance& clearance,

@@ -84,6 +84,12 @@ class HitPlanner {
   /// `memo` (optional, used only with drag): the previous aim's flights for this ball.
   HitPlan aim(double t_hit_s, const Eigen::Vector3d& p_ball_W, const Eigen::Vector3d& v_in_W,
               double speed_scale = 1.0, AimMemo* memo = nullptr) const;
+  /// Every candidate flight time's aim that clears the net, slowest racket first (aim() is
+  /// the first, or the "no return flight clears the net" plan if there is none): the
+  /// alternatives a player falls back on when no stroke to the first can be executed.
+  std::vector<HitPlan> aimAll(double t_hit_s, const Eigen::Vector3d& p_ball_W,
+                              const Eigen::Vector3d& v_in_W, double speed_scale = 1.0,
+                              AimMemo* memo = nullptr) const;
   void reach(HitPlan& aimed, const Vector7d& q_seed, const Clearance& clearance = {},
              double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr) const;
 

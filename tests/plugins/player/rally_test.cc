@@ -8,7 +8,7 @@
 namespace ttsim {
 namespace {
 
-std::string scenarioText(bool oracle, bool drag, int trials) {
+std::string scenarioText(bool oracle, bool drag, int trials, const std::string& player = "") {
   std::string s = R"(schema_version: 1
 name: "rally-test"
 launcher { mode: PAPER_SIMULATION }
@@ -22,7 +22,7 @@ arm {}
     s += "cameras { rate_hz: 60 }\nplugin { name: \"ball_ekf\" type: \"ball_ekf\" }\n";
   }
   s += std::string("plugin { name: \"player\" type: \"analytic_player\" config: \"") +
-       (drag ? "" : "drag_k_per_m: 0") + "\" }\n";
+       (drag ? "" : "drag_k_per_m: 0 ") + player + "\" }\n";
   return s;
 }
 
@@ -31,12 +31,12 @@ struct Rally {
   StudyResult result;
 };
 
-Rally run(bool oracle, bool drag, std::uint64_t seed, int trials) {
+Rally run(bool oracle, bool drag, std::uint64_t seed, int trials, const std::string& player = "") {
   Rally r;
   StudyOptions o;
   o.seed = seed;
   o.on_trial = [&](const proto::TrialRecord& t) { r.records.push_back(t); };
-  r.result = runStudy(loadScenarioText(scenarioText(oracle, drag, trials), "rally.pbtxt", app::validationEnv()),
+  r.result = runStudy(loadScenarioText(scenarioText(oracle, drag, trials, player), "rally.pbtxt", app::validationEnv()),
                       app::simulationBuilder(), o);
   return r;
 }
@@ -65,6 +65,30 @@ TEST(Rally, OracleReturnsServesToTheTarget) {
   EXPECT_GE(on, 24);
   // The summary agrees with the records.
   EXPECT_NEAR(r.result.summary.success_rate(), on / 40.0, 1e-12);
+}
+
+// Falling back on slower-racket flight times only adds balls: with the oracle a ball is
+// planned once, so a trial the slowest racket's flight time could play is played the same
+// way with fallbacks (same record, bit for bit), and balls it could not play are now played
+// and returned.
+TEST(Rally, FlightTimeFallbacksOnlyAddBalls) {
+  const Rally none = run(true, true, 7, 60, "flight_time_fallbacks: 0");
+  const Rally some = run(true, true, 7, 60, "flight_time_fallbacks: 5");
+  ASSERT_EQ(none.records.size(), some.records.size());
+  int rescued = 0, rescued_on = 0;
+  for (std::size_t i = 0; i < none.records.size(); ++i) {
+    const proto::TrialRecord& a = none.records[i];
+    const proto::TrialRecord& b = some.records[i];
+    if (metric(a, "player.planned") == 1.0) {
+      EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString()) << "trial " << i;
+    } else if (metric(b, "player.planned") == 1.0) {
+      ++rescued;
+      rescued_on += b.outcome() == proto::RETURNED_ON;
+    }
+  }
+  EXPECT_GT(rescued, 0);
+  EXPECT_GT(rescued_on, 0);
+  EXPECT_GT(some.result.summary.success_rate(), none.result.summary.success_rate());
 }
 
 TEST(Rally, SameSeedSameDigest) {
