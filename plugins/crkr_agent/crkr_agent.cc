@@ -18,8 +18,6 @@
 namespace ttsim::crkr_agent {
 namespace {
 
-constexpr int kStateDim = 6, kDeltaDim = 15;
-
 [[noreturn]] void bad(const std::string& field, double value, const std::string& expected) {
   std::ostringstream o;
   o << "crkr_player config: " << field << " = " << value << ": expected " << expected;
@@ -161,26 +159,27 @@ CrkrAgent::CrkrAgent(std::string name, const proto::CrkrAgentConfig& config, arm
   flight_.g_mps2 = cfg_.stroke().gravity_mps2();
   flight_.drag_k_per_m = cfg_.stroke().drag_k_per_m();
   crkr_ = std::make_unique<learning::Crkr>(
-      crkrConfig(Eigen::VectorXd::Zero(kDeltaDim), Eigen::MatrixXd()));
+      crkrModelConfig(cfg_, Eigen::VectorXd::Zero(kDeltaDim), Eigen::MatrixXd()));
   delta_ = shift_ = Eigen::VectorXd::Zero(kDeltaDim);
 }
 
 CrkrAgent::~CrkrAgent() = default;
 
-learning::CrkrConfig CrkrAgent::crkrConfig(const Eigen::VectorXd& prior_mean,
-                                           const Eigen::MatrixXd& demo_covariance) const {
+learning::CrkrConfig crkrModelConfig(const proto::CrkrAgentConfig& cfg,
+                                     const Eigen::VectorXd& prior_mean,
+                                     const Eigen::MatrixXd& demo_covariance) {
   learning::CrkrConfig c;
   c.state_dim = kStateDim;
   c.output_dim = kDeltaDim;
-  c.ridge = cfg_.ridge();
+  c.ridge = cfg.ridge();
   c.length_scale.resize(kStateDim);
-  for (int i = 0; i < kStateDim; ++i) c.length_scale[i] = cfg_.kernel_length_scale(i);
+  for (int i = 0; i < kStateDim; ++i) c.length_scale[i] = cfg.kernel_length_scale(i);
   c.prior_mean = prior_mean;
   c.exploration_scale.resize(kDeltaDim);
-  c.exploration_scale.head<7>().setConstant(cfg_.exploration_q_rad());
-  c.exploration_scale.segment<7>(7).setConstant(cfg_.exploration_qd_radps());
-  c.exploration_scale[14] = cfg_.exploration_t_s();
-  const double f = cfg_.exploration_demonstration_fraction();
+  c.exploration_scale.head<7>().setConstant(cfg.exploration_q_rad());
+  c.exploration_scale.segment<7>(7).setConstant(cfg.exploration_qd_radps());
+  c.exploration_scale[14] = cfg.exploration_t_s();
+  const double f = cfg.exploration_demonstration_fraction();
   if (f > 0.0 && demo_covariance.size() != 0) {
     c.exploration_covariance = f * f * demo_covariance;
     c.exploration_covariance.diagonal() += c.exploration_scale.array().square().matrix();
@@ -188,43 +187,44 @@ learning::CrkrConfig CrkrAgent::crkrConfig(const Eigen::VectorXd& prior_mean,
   return c;
 }
 
-void CrkrAgent::rebuildWithDemonstrationPrior() {
-  prior_from_demonstrations_ = true;
-  const int n = crkr_->size();
-  if (n == 0) return;  // no demonstrations: the paper's δ₀ = 0 is useless here, but honest
-  const Eigen::VectorXd mean = crkr_->deltas().colwise().mean().transpose();
-  const Eigen::MatrixXd centred = crkr_->deltas().rowwise() - mean.transpose();
+std::unique_ptr<learning::Crkr> withDemonstrationPrior(const proto::CrkrAgentConfig& cfg,
+                                                       const learning::Crkr& demos,
+                                                       const kinematics::WamKinematics& kin) {
+  const int n = demos.size();
+  if (n == 0) throw std::logic_error("withDemonstrationPrior: no demonstrations");
+  const Eigen::VectorXd mean = demos.deltas().colwise().mean().transpose();
+  const Eigen::MatrixXd centred = demos.deltas().rowwise() - mean.transpose();
   const Eigen::MatrixXd cov = centred.transpose() * centred / static_cast<double>(n);
-  learning::CrkrConfig c = crkrConfig(mean, cov);
-  if (cfg_.prior_linear_ridge() >= 0.0) {
+  learning::CrkrConfig c = crkrModelConfig(cfg, mean, cov);
+  if (cfg.prior_linear_ridge() >= 0.0) {
     // Ridge least squares of δ on s in kernel units: B̃ = Dcᵀ S̃c (S̃cᵀ S̃c + n ρ I)⁻¹, B = B̃ / ℓ.
-    const Eigen::VectorXd s_mean = crkr_->states().colwise().mean().transpose();
-    Eigen::MatrixXd sc = crkr_->states().rowwise() - s_mean.transpose();
-    for (int i = 0; i < kStateDim; ++i) sc.col(i) /= cfg_.kernel_length_scale(i);
+    const Eigen::VectorXd s_mean = demos.states().colwise().mean().transpose();
+    Eigen::MatrixXd sc = demos.states().rowwise() - s_mean.transpose();
+    for (int i = 0; i < kStateDim; ++i) sc.col(i) /= cfg.kernel_length_scale(i);
     Eigen::MatrixXd g = sc.transpose() * sc;
-    g.diagonal().array() += n * cfg_.prior_linear_ridge() + 1e-9;
+    g.diagonal().array() += n * cfg.prior_linear_ridge() + 1e-9;
     Eigen::MatrixXd b = g.ldlt().solve(sc.transpose() * centred).transpose();  // 15 x 6
-    for (int i = 0; i < kStateDim; ++i) b.col(i) /= cfg_.kernel_length_scale(i);
+    for (int i = 0; i < kStateDim; ++i) b.col(i) /= cfg.kernel_length_scale(i);
     c.prior_slope = b;
     c.prior_state = s_mean;
   }
-  if (cfg_.kernel_hit_length_scale_size() == 3) {
+  if (cfg.kernel_hit_length_scale_size() == 3) {
     // Affine least squares of (x, z of the racket at the hit, δ[14]) on s, in kernel units.
     Eigen::MatrixXd y(n, 3);
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector3d p =
-          planner_.kinematics().racketPose(crkr_->deltas().row(k).head<7>().transpose()).translation();
-      y.row(k) << p.x(), p.z(), crkr_->deltas()(k, 14);
+          kin.racketPose(demos.deltas().row(k).head<7>().transpose()).translation();
+      y.row(k) << p.x(), p.z(), demos.deltas()(k, 14);
     }
-    const Eigen::VectorXd s_mean = crkr_->states().colwise().mean().transpose();
-    Eigen::MatrixXd sc = crkr_->states().rowwise() - s_mean.transpose();
-    for (int i = 0; i < kStateDim; ++i) sc.col(i) /= cfg_.kernel_length_scale(i);
+    const Eigen::VectorXd s_mean = demos.states().colwise().mean().transpose();
+    Eigen::MatrixXd sc = demos.states().rowwise() - s_mean.transpose();
+    for (int i = 0; i < kStateDim; ++i) sc.col(i) /= cfg.kernel_length_scale(i);
     const Eigen::MatrixXd yc = y.rowwise() - y.colwise().mean();
     Eigen::MatrixXd g = sc.transpose() * sc;
-    g.diagonal().array() += n * cfg_.kernel_hit_ridge() + 1e-9;
+    g.diagonal().array() += n * cfg.kernel_hit_ridge() + 1e-9;
     Eigen::MatrixXd a = g.ldlt().solve(sc.transpose() * yc).transpose();  // 3 x 6
-    for (int i = 0; i < kStateDim; ++i) a.col(i) /= cfg_.kernel_length_scale(i);
-    for (int r = 0; r < 3; ++r) a.row(r) /= cfg_.kernel_hit_length_scale(r);
+    for (int i = 0; i < kStateDim; ++i) a.col(i) /= cfg.kernel_length_scale(i);
+    for (int r = 0; r < 3; ++r) a.row(r) /= cfg.kernel_hit_length_scale(r);
     c.kernel_projection = a;
   }
   auto rebuilt = std::make_unique<learning::Crkr>(c);
@@ -232,10 +232,17 @@ void CrkrAgent::rebuildWithDemonstrationPrior() {
   // teacher's speed is tried first): it is stored as δ − δ₀(s) + m = m.
   for (int k = 0; k < n; ++k) {
     const Eigen::VectorXd d =
-        cfg_.prior_teacher_plan() ? mean : Eigen::VectorXd(crkr_->deltas().row(k).transpose());
-    rebuilt->add(crkr_->states().row(k).transpose(), d, crkr_->costs()[k]);
+        cfg.prior_teacher_plan() ? mean : Eigen::VectorXd(demos.deltas().row(k).transpose());
+    rebuilt->add(demos.states().row(k).transpose(), d, demos.costs()[k]);
   }
-  crkr_ = std::move(rebuilt);
+  return rebuilt;
+}
+
+void CrkrAgent::rebuildWithDemonstrationPrior() {
+  prior_from_demonstrations_ = true;
+  // No demonstrations: the paper's δ₀ = 0 is useless here, but honest.
+  if (crkr_->size() == 0) return;
+  crkr_ = withDemonstrationPrior(cfg_, *crkr_, planner_.kinematics());
 }
 
 double CrkrAgent::nextTick_s(double t_s) const {

@@ -52,6 +52,10 @@ namespace ttsim::crkr_agent {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Vector7d = Eigen::Matrix<double, 7, 1>;
 
+/// Sizes of s (the ball's position and velocity above the net) and δ (q_hit 7, q̇_hit 7, the
+/// hit's time after the net crossing).
+constexpr int kStateDim = 6, kDeltaDim = 15;
+
 /// The cost of a trial from its ball–racket distance: (max(d, floor) / scale)².
 double trialCost(const proto::CrkrAgentConfig& config, double distance_m);
 
@@ -66,6 +70,23 @@ bool crossPlaneY(const player::FlightModel& model, Eigen::Vector3d p, Eigen::Vec
 
 /// Validated config with defaults filled. @throws std::invalid_argument naming the field.
 proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config);
+
+/// CrKR's model settings from a validated config: λ, the kernel's length scales over s (6),
+/// δ₀ = prior_mean (size 15) and the exploration shape (diag(e²), or with
+/// exploration_demonstration_fraction f > 0 and a non-empty demo_covariance (15 × 15)
+/// f² Cov + diag(e²)).
+learning::CrkrConfig crkrModelConfig(const proto::CrkrAgentConfig& config,
+                                     const Eigen::VectorXd& prior_mean,
+                                     const Eigen::MatrixXd& demo_covariance);
+
+/// The model rebuilt from the demonstrations `demos` (its samples, in order) with their mean δ
+/// as δ₀ — the initial policy "obtained by training the algorithm with the demonstrations"
+/// (§2.2) — plus the optional affine prior (prior_linear_ridge) and the kernel metric fitted
+/// to the hitting points (kernel_hit_length_scale, with `kinematics` for the racket's position).
+/// @throws std::logic_error if `demos` has no samples.
+std::unique_ptr<learning::Crkr> withDemonstrationPrior(const proto::CrkrAgentConfig& config,
+                                                       const learning::Crkr& demos,
+                                                       const kinematics::WamKinematics& kinematics);
 
 class CrkrAgent final : public Component {
  public:
@@ -97,8 +118,6 @@ class CrkrAgent final : public Component {
   double tableDistance(const Vector7d& q) const;
   double nextTick_s(double t_s) const;
   Eigen::Vector3d ballAt(double t_s) const;
-  learning::CrkrConfig crkrConfig(const Eigen::VectorXd& prior_mean,
-                                  const Eigen::MatrixXd& demo_covariance) const;
   void rebuildWithDemonstrationPrior();
 
   proto::CrkrAgentConfig cfg_;

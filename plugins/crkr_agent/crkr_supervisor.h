@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <utility>
 
 #include "learning.pb.h"
 #include "plugins/learning/crkr.h"
@@ -23,6 +24,8 @@ class CrkrSupervisor {
  public:
   /// @throws std::invalid_argument for a bad config (learning::CrkrConfig::validate).
   explicit CrkrSupervisor(learning::CrkrConfig config);
+  /// Supervises with a model built elsewhere (e.g. rebuilt from demonstrations), nothing pending.
+  explicit CrkrSupervisor(learning::Crkr model) : crkr_(std::move(model)) {}
 
   /// Draws δ for s into `delta` (size output_dim) and remembers (s, δ) as pending; returns
   /// σ²(s) of the draw. @throws std::logic_error if a proposal is already pending,

@@ -5,6 +5,6 @@ add_library(ttsim_momp_agent STATIC
   mixed_stroke.cc
   momp_agent.cc)
 target_include_directories(ttsim_momp_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ttsim_momp_agent PUBLIC ttsim_player ttsim_learning ttsim_primitives
+target_link_libraries(ttsim_momp_agent PUBLIC ttsim_player ttsim_learning ttsim_primitives ttsim_crkr_agent
   ttsim_engine ttsim_arm Eigen3::Eigen)
 ttsim_warnings(ttsim_momp_agent)

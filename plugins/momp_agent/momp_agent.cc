@@ -203,6 +203,41 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
   q_max_ = kp.q_max_rad;
   rate_hz_ = static_cast<std::int64_t>(arm::wam7wParams().control_rate_hz());
   period_s_ = 1.0 / static_cast<double>(rate_hz_);
+  if (cfg_.has_crkr()) {
+    // CrKR as the supervisory level: its config checked as the crkr_player's (the same
+    // fields, the same expectations), named as this plugin's.
+    try {
+      crkr_cfg_ = crkr_agent::validatedConfig(cfg_.crkr());
+    } catch (const std::invalid_argument& e) {
+      std::string what = e.what();
+      const std::string theirs = "crkr_player config: ";
+      if (what.rfind(theirs, 0) == 0) what = what.substr(theirs.size());
+      throw std::invalid_argument(who + "crkr." + what);
+    }
+    if (crkr_cfg_.prior_teacher_plan()) {
+      throw std::invalid_argument(who + "crkr.prior_teacher_plan = true: expected false (with "
+                                  "MoMP the planner's δ are the demonstrations, not a prior)");
+    }
+    bool found = false;
+    std::string phases;
+    for (const auto& ph : scenario.study().phase()) {
+      found = found || ph.name() == crkr_cfg_.demonstration_phase();
+      phases += (phases.empty() ? "" : ", ") + ("'" + ph.name() + "'");
+    }
+    if (!found) {
+      throw std::invalid_argument(who + "crkr.demonstration_phase = '" +
+                                  crkr_cfg_.demonstration_phase() +
+                                  "': expected the name of a study phase (the planner's "
+                                  "demonstrations are CrKR's initial policy); the study has " +
+                                  (phases.empty() ? std::string("none") : phases));
+    }
+    crkr_ = std::make_unique<crkr_agent::CrkrSupervisor>(crkr_agent::crkrModelConfig(
+        crkr_cfg_, Eigen::VectorXd::Zero(crkr_agent::kDeltaDim), Eigen::MatrixXd()));
+    flight_.g_mps2 = cfg_.planner().gravity_mps2();
+    flight_.drag_k_per_m = cfg_.planner().drag_k_per_m();
+    net_y_m_ = planner_.court().net_y_m;
+    crkr_delta_ = Eigen::VectorXd::Zero(crkr_agent::kDeltaDim);
+  }
 }
 
 MompAgent::~MompAgent() = default;
@@ -335,6 +370,28 @@ void MompAgent::onTrialStart(EngineContext& ctx) {
   } else {
     stage_[kHit]->setMode(phaseMode(ctx.studyPhase()));
   }
+  if (crkr_) {
+    // The demonstrations end where another phase starts: CrKR is rebuilt once with their mean
+    // δ as δ₀ (the initial policy; without any, δ₀ stays 0). The single evaluation keeps the
+    // planner and changes nothing.
+    crkr_demo_ = ctx.studyPhase() == crkr_cfg_.demonstration_phase();
+    crkr_trial_ = !crkr_demo_ && !single_;
+    if (crkr_trial_ && !crkr_prior_rebuilt_) {
+      crkr_prior_rebuilt_ = true;
+      if (crkr_->crkr().size() > 0) {
+        crkr_ = std::make_unique<crkr_agent::CrkrSupervisor>(std::move(
+            *crkr_agent::withDemonstrationPrior(crkr_cfg_, crkr_->crkr(), planner_.kinematics())));
+      }
+    }
+    crkr_decided_ = crkr_evaluated_ = false;
+    crkr_s_.setZero();
+    crkr_delta_.setZero();
+    crkr_t_net_s_ = crkr_variance_ = crkr_distance_m_ = 0.0;
+    ball_p_.setZero();
+    ball_v_.setZero();
+    ball_t_s_ = 0.0;
+    crkr_timer_ = 0;
+  }
   stroke_.reset();
   trajectory_.reset();
   plan_ = player::HitPlan{};
@@ -364,7 +421,31 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     return;
   }
   const double t0 = nextTick_s(now);
+  if (crkr_ && !crkr_evaluated_ && !(executed_ && now >= plan_.t_hit_s)) {
+    // The ball the racket must meet: the latest prediction before the hit.
+    ball_p_ = p;
+    ball_v_ = v;
+    ball_t_s_ = t_hit;
+  }
+  if (crkr_ && !crkr_decided_ && (crkr_demo_ || crkr_trial_)) {
+    // s: the ball where it crosses the net plane, from the estimate of the first plan.
+    if (m.x_size() != 6 ||
+        !crkr_agent::crossPlaneY(flight_, {m.x(0), m.x(1), m.x(2)}, {m.x(3), m.x(4), m.x(5)},
+                                 m.t_s(), net_y_m_, crkr_s_, crkr_t_net_s_)) {
+      if (crkr_trial_) return;  // no δ without s; a demonstration can still be played
+    } else {
+      crkr_decided_ = true;
+      if (crkr_trial_) {
+        // δ once per ball: a draw where CrKR learns (Algorithm 1), else its greedy mean.
+        crkr_variance_ = ctx.learning() || cfg_.crkr_draw_without_learning()
+                             ? crkr_->propose(crkr_s_, ctx.rng("crkr"), crkr_delta_)
+                             : crkr_->greedy(crkr_s_, crkr_delta_);
+      }
+    }
+  }
   if (executed_) {
+    // CrKR's δ is chosen once per ball (from s): nothing to re-plan.
+    if (crkr_trial_) return;
     // Re-plan: the same mixture towards the new meta-parameters, from the next tick on.
     if (!cfg_.replan() || t_hit - now < pc.replan_cutoff_s()) return;
     if (now - last_replan_s_ < cfg_.replan_interval_s()) return;
@@ -390,17 +471,33 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     plan_ = h;
     ++replans_;
     last_replan_s_ = now;
+    if (crkr_demo_) scheduleCrkrEvaluation(ctx);
     return;
   }
-  // First plan (or a retry after a refusal): the supervisory level's meta-parameters.
-  const player::HitPlan h = planner_.plan(
-      t_hit, p, v, rest_, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
-      clearance_m_ + 0.03);
-  if (!h.ok) {
-    if (!selected_) refuse(h.reason);
-    return;
+  // First plan (or a retry after a refusal): the supervisory level's meta-parameters — the
+  // analytic planner's, or CrKR's δ with the racket's state at the hit for the gate.
+  player::HitPlan h;
+  Eigen::VectorXd x;
+  if (crkr_trial_) {
+    h = crkrPlan();
+    if (h.t_hit_s <= t0 + period_s_) {
+      refuse("CrKR's hitting time is in the past (" + std::to_string(h.t_hit_s - t0) +
+             " s from the next tick)");
+      return;
+    }
+    player::HitPlan racket = h;
+    racket.p_ball_W = h.p_racket_W;
+    x = situation(stage_[kHit]->config().fields, racket, h.t_hit_s - t0);
+  } else {
+    h = planner_.plan(
+        t_hit, p, v, rest_, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
+        clearance_m_ + 0.03);
+    if (!h.ok) {
+      if (!selected_) refuse(h.reason);
+      return;
+    }
+    x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
   }
-  const Eigen::VectorXd x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
   if (single_ && single_index_ < 0) {
     refuse("no stroke was demonstrated on this ball (single.replay_own)");
     return;
@@ -425,7 +522,7 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     // (ik_seed MIXTURE), so that the stroke stays near the convex combination of its
     // demonstrations; the supervisory level's own solution if that one does not converge.
     player::HitPlan hm = h;
-    if (cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
+    if (!crkr_trial_ && cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
       Vector7d seed = Vector7d::Zero();
       for (int i = 0; i < library_.size(); ++i) {
         if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
@@ -445,6 +542,86 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
   executed_ = true;
   last_replan_s_ = now;
   refused_.clear();
+  if (crkr_trial_ || crkr_demo_) scheduleCrkrEvaluation(ctx);
+}
+
+player::HitPlan MompAgent::crkrPlan() const {
+  // δ = (q_hit, q̇_hit, hit time after the net crossing); the racket's centre and velocity at
+  // the hit by forward kinematics, the ball where the latest prediction puts it then.
+  player::HitPlan h;
+  h.ok = true;
+  h.q_hit = crkr_delta_.head<7>();
+  h.qd_hit = crkr_delta_.segment<7>(7);
+  h.t_hit_s = crkr_t_net_s_ + crkr_delta_[14];
+  Eigen::Isometry3d X_WR;
+  kinematics::Matrix67d J_W;
+  planner_.kinematics().racketJacobian(h.q_hit, X_WR, J_W);
+  h.p_racket_W = X_WR.translation();
+  h.racket.n_W = X_WR.linear().col(2);
+  h.racket.v_W = J_W.topRows<3>() * h.qd_hit;
+  h.p_ball_W = ballAt(h.t_hit_s);
+  return h;
+}
+
+Eigen::Vector3d MompAgent::ballAt(double t_s) const {
+  Eigen::Vector3d p = ball_p_, v = ball_v_;
+  crkr_agent::flyBy(flight_, p, v, t_s - ball_t_s_);
+  return p;
+}
+
+void MompAgent::scheduleCrkrEvaluation(EngineContext& ctx) {
+  if (crkr_timer_ != 0) ctx.cancel(crkr_timer_);
+  const double t_hit = plan_.t_hit_s;
+  crkr_timer_ = ctx.scheduleAt(secondsToNs(nextTick_s(t_hit)), Phase::kRecord,
+                               [this, t_hit](EngineContext&) {
+                                 crkr_timer_ = 0;
+                                 const double t = std::max(t_hit, arm_.racketWindowStart_s());
+                                 crkr_distance_m_ = (arm_.racketAt(t).p_W_m - ballAt(t_hit)).norm();
+                                 crkr_evaluated_ = true;
+                               });
+}
+
+void MompAgent::finishCrkrTrial(EngineContext& ctx, proto::TrialRecord& record) {
+  (void)record;
+  if (crkr_decided_ && (crkr_demo_ ? executed_ : true)) {
+    if (crkr_demo_) {
+      // The demonstration's δ: its last plan (re-plans move it with the prediction).
+      crkr_delta_.head<7>() = plan_.q_hit;
+      crkr_delta_.segment<7>(7) = plan_.qd_hit;
+      crkr_delta_[14] = plan_.t_hit_s - crkr_t_net_s_;
+    }
+    if (!crkr_evaluated_) {
+      // Refused (charged refused_distance_m), or the trial ended before the hitting time.
+      const double t_hit = crkr_t_net_s_ + crkr_delta_[14];
+      crkr_distance_m_ =
+          executed_ ? (planner_.kinematics().racketPose(crkr_delta_.head<7>()).translation() -
+                       ballAt(t_hit))
+                          .norm()
+                    : crkr_cfg_.refused_distance_m();
+    }
+    const double cost = crkr_agent::trialCost(crkr_cfg_, crkr_distance_m_);
+    // Demonstrations are the initial policy whether or not their phase learns; CrKR's own
+    // draws are learned in learning phases only.
+    if (crkr_demo_) {
+      crkr_->addDemonstration(crkr_s_, crkr_delta_, cost);
+    } else if (crkr_->pending()) {
+      if (ctx.learning()) {
+        crkr_->report(cost);
+      } else {
+        crkr_->discard();
+      }
+    }
+    for (int i = 0; i < crkr_agent::kStateDim; ++i) rec_.add_crkr_state(crkr_s_[i]);
+    for (int i = 0; i < crkr_agent::kDeltaDim; ++i) rec_.add_crkr_delta(crkr_delta_[i]);
+    rec_.set_crkr_cost(cost);
+    rec_.set_crkr_variance(crkr_variance_);
+    rec_.set_ball_racket_distance_m(crkr_distance_m_);
+    ctx.reportMetric("crkr_cost", cost);
+    ctx.reportMetric("crkr_distance_m", crkr_distance_m_);
+    ctx.reportMetric("crkr_variance", crkr_variance_);
+  }
+  crkr_->discard();
+  ctx.reportMetric("crkr_samples", crkr_->crkr().size());
 }
 
 bool MompAgent::tryStroke(const player::HitPlan& h, const Eigen::VectorXd& c, double t0) {
@@ -572,6 +749,7 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   ctx.reportMetric("finished_at_rest", finishes_ > 0 ? 1.0 : 0.0);
   ctx.reportMetric("active", active);
   ctx.reportMetric("pruned", pruned_total);
+  if (crkr_) finishCrkrTrial(ctx, record);
   *record.mutable_agent() = rec_;
 }
 
@@ -584,6 +762,10 @@ std::string MompAgent::saveState() const {
   st.set_single_trials(single_trials_);
   for (std::uint32_t v : single_success_) st.add_single_success(v);
   for (std::uint32_t v : single_count_) st.add_single_count(v);
+  if (crkr_) {
+    *st.mutable_crkr() = crkr_->state();
+    st.set_crkr_prior_rebuilt(crkr_prior_rebuilt_);
+  }
   return tl::serialize(st);
 }
 
@@ -606,6 +788,14 @@ void MompAgent::loadState(const std::string& bytes) {
   }
   single_success_.assign(st.single_success().begin(), st.single_success().end());
   single_count_.assign(st.single_count().begin(), st.single_count().end());
+  if (crkr_) {
+    if (!st.has_crkr()) {
+      throw std::runtime_error("momp agent " + name() +
+                               " state: it was saved without CrKR as the supervisory level");
+    }
+    crkr_->restore(st.crkr());
+    crkr_prior_rebuilt_ = st.crkr_prior_rebuilt();
+  }
 }
 
 void registerMompAgentPlugin(PluginRegistry& registry) {

@@ -26,8 +26,14 @@
 // gating network, counters) is the component's snapshot; the library is re-read from its file
 // and checked against the snapshot's fingerprint.
 //
+// CrKR as the supervisory level (config.crkr, off by default; Algorithm 1): step 1 becomes
+// CrKR's δ for the ball's state above the net — drawn in learning phases, greedy in the others
+// — and step 5 adds CrKR's update from the ball–racket distance; the analytic planner
+// demonstrates in config.crkr.demonstration_phase (the initial policy). See the proto.
+//
 // Reports: TrialRecord.agent (AgentTrialRecord) and metrics (prefixed with the instance name)
-// executed, refused, primitive (the dominant stroke), mixed, effective_mixed, active, pruned.
+// executed, refused, primitive (the dominant stroke), mixed, effective_mixed, active, pruned;
+// with CrKR also crkr_samples, crkr_cost, crkr_distance_m, crkr_variance.
 #pragma once
 
 #include <array>
@@ -43,6 +49,8 @@
 #include "messages.pb.h"
 #include "models/arm/arm_interface.h"
 #include "momp_agent.pb.h"
+#include "plugins/crkr_agent/crkr_agent.h"
+#include "plugins/crkr_agent/crkr_supervisor.h"
 #include "plugins/learning/momp.h"
 #include "plugins/momp_agent/mixed_stroke.h"
 #include "plugins/player/robot_table.h"
@@ -65,6 +73,8 @@ class MompAgent final : public Component {
   void loadState(const std::string& bytes) override;
 
   const learning::MompPolicy& policy() const { return *stage_[kHit]; }
+  /// CrKR, the supervisory level (config.crkr); null without it.
+  const crkr_agent::CrkrSupervisor* crkr() const { return crkr_.get(); }
   const StrokeLibrary& library() const { return library_; }
 
  private:
@@ -89,6 +99,13 @@ class MompAgent final : public Component {
   // The gate's update for its last selection with reward r, recording what it pruned.
   void learnNow(double reward);
   double nextTick_s(double t_s) const;
+  // CrKR: the plan of δ (crkr_delta_) and the ball–racket distance at its hitting time,
+  // measured at the first control tick after it (re-scheduled when the plan moves).
+  player::HitPlan crkrPlan() const;
+  void scheduleCrkrEvaluation(EngineContext& ctx);
+  Eigen::Vector3d ballAt(double t_s) const;
+  // At the trial's end: CrKR's sample (demonstration or report/discard) and its record.
+  void finishCrkrTrial(EngineContext& ctx, proto::TrialRecord& record);
 
   proto::MompAgentConfig cfg_;
   arm::ArmInterface& arm_;
@@ -109,8 +126,24 @@ class MompAgent final : public Component {
   // replay_own: the stroke demonstrated in each trial (trial index -> stroke), from provenance.
   std::map<std::uint32_t, int> demo_trial_;
 
+  // CrKR as the supervisory level (config.crkr; null without it) and its validated config.
+  std::unique_ptr<crkr_agent::CrkrSupervisor> crkr_;
+  proto::CrkrAgentConfig crkr_cfg_;
+  player::FlightModel flight_;  // the planner's, for s at the net and the ball at the hit
+  double net_y_m_ = 0.0;
+  bool crkr_prior_rebuilt_ = false;  // rebuilt with the demonstrations' prior (snapshot)
+
   // Per trial.
   bool single_ = false;
+  // CrKR's part: demonstrating (planner's δ) or supervising (CrKR's δ); s decided, the
+  // distance measured; the latest hitting-plane prediction (the ball the racket must meet).
+  bool crkr_demo_ = false, crkr_trial_ = false, crkr_decided_ = false, crkr_evaluated_ = false;
+  crkr_agent::Vector6d crkr_s_ = crkr_agent::Vector6d::Zero();
+  Eigen::VectorXd crkr_delta_;
+  double crkr_t_net_s_ = 0.0, crkr_variance_ = 0.0, crkr_distance_m_ = 0.0;
+  Eigen::Vector3d ball_p_ = Eigen::Vector3d::Zero(), ball_v_ = Eigen::Vector3d::Zero();
+  double ball_t_s_ = 0.0;
+  TimerId crkr_timer_ = 0;
   int single_index_ = -1, single_slot_ = -1;
   std::optional<MixedStroke> stroke_;
   std::shared_ptr<const SampledTrajectory> trajectory_;
