@@ -12,8 +12,12 @@
 
 #include "apps/builder.h"
 #include "apps/movement_library.h"
+#include "engine/scenario.h"
 #include "engine/study.h"
+#include "models/arm/arm_params.h"
 #include "models/arm/trajectory.h"
+#include "plugins/crkr_agent/crkr_agent.h"
+#include "plugins/kinematics/wam_kinematics_proto.h"
 #include "plugins/builtin/rally.h"
 #include "plugins/momp_agent/mixed_stroke.h"
 #include "plugins/primitives/serialization.h"
@@ -564,6 +568,198 @@ plugin { name: "momp" type: "momp_player" config: "library: '/nonexistent/lib.pb
     return std::string("no error");
   }();
   EXPECT_NE(missing.find("/nonexistent/lib.pb"), std::string::npos) << missing;
+}
+
+// P5's "success of the pruned primitives alone" (momp.pruned_single_success): every stroke of
+// the library is evaluated alone, then a gate that prunes eagerly (ε = 0.5, no memory, from the
+// first movement) trains; in the test phase the metric is the mean single success of exactly
+// the strokes the training pruned, as the records show them (pruned_now).
+TEST(MompAgent, PrunedSingleSuccessIsTheMeanOverThePrunedStrokes) {
+  const int L = library().size();
+  const std::string text =
+      std::string(R"(schema_version: 1
+name: "momp-pruned-single"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+study { phase { name: "single" trials: )") +
+      std::to_string(2 * L) + R"( } phase { name: "train" trials: 8 learning: true }
+        phase { name: "test" trials: 2 } }
+plugin { name: "momp" type: "momp_player" config: "library: ')" + libraryPath() +
+      "' planner { drag_k_per_m: 0 } single { primitives: " + std::to_string(L) +
+      " trials_each: 2 } prune_ratio: 0.5 prune_decay: 0 prune_min_observations: 1\" }\n";
+  const AgentRun r = runAgent(text, 7);
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(2 * L + 10));
+  // With primitives = L, evaluation slot j is stroke j: its success over its two balls.
+  std::vector<double> rate(static_cast<std::size_t>(L), 0.0);
+  for (int k = 0; k < 2 * L; ++k) {
+    const auto& t = r.records[static_cast<std::size_t>(k)];
+    if (t.agent().coefficient_size() > 0) {
+      EXPECT_EQ(static_cast<int>(t.agent().dominant()), k / 2);
+    }
+    rate[static_cast<std::size_t>(k / 2)] += t.success() ? 0.5 : 0.0;
+    EXPECT_TRUE(std::isnan(metric(t, "momp.pruned_single_success"))) << "nothing pruned yet";
+  }
+  std::vector<bool> pruned(static_cast<std::size_t>(L), false);
+  for (const auto& t : r.records) {
+    for (unsigned i : t.agent().pruned_now()) pruned[i] = true;
+  }
+  double sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < L; ++i) {
+    if (!pruned[static_cast<std::size_t>(i)]) continue;
+    sum += rate[static_cast<std::size_t>(i)];
+    ++n;
+  }
+  ASSERT_GE(n, 1) << "the eager gate pruned nothing";
+  ASSERT_LT(n, L) << "the last active stroke is never pruned";
+  const auto& last = r.records.back();
+  EXPECT_EQ(last.phase(), "test");
+  EXPECT_EQ(metric(last, "momp.pruned"), static_cast<double>(n));
+  EXPECT_DOUBLE_EQ(metric(last, "momp.pruned_single_success"), sum / n);
+}
+
+// --- CrKR as the supervisory level (MompAgentConfig.crkr, Algorithm 1) ---------------------
+
+// Phases: "demonstrate" (the planner's δ), "untrained" (no learning), "train" (learning),
+// "test" (no learning).
+// `crkr`: the contents of the crkr block (empty: no CrKR).
+std::string crkrScenario(int demos, int before, int train, int test, const std::string& extra = "",
+                         const std::string& crkr = "demonstration_phase: 'demonstrate'") {
+  std::string s = R"(schema_version: 1
+name: "momp-crkr-test"
+world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
+launcher { mode: PAPER_SIMULATION }
+oracle {}
+arm {}
+)";
+  s += "study { phase { name: \"demonstrate\" trials: " + std::to_string(demos) + " }";
+  s += " phase { name: \"untrained\" trials: " + std::to_string(before) + " }";
+  s += " phase { name: \"train\" trials: " + std::to_string(train) + " learning: true }";
+  s += " phase { name: \"test\" trials: " + std::to_string(test) + " } }\n";
+  s += "plugin { name: \"momp\" type: \"momp_player\" config: \"library: '" + libraryPath() +
+       "' planner { drag_k_per_m: 0 }" +
+       (crkr.empty() ? "" : " crkr { " + crkr + " }") + extra + "\" }\n";
+  return s;
+}
+
+Eigen::VectorXd vec(const google::protobuf::RepeatedField<double>& f) {
+  Eigen::VectorXd v(f.size());
+  for (int i = 0; i < f.size(); ++i) v[i] = f.Get(i);
+  return v;
+}
+
+// The demonstrations are the planner's own plays (the same strokes as without CrKR), each
+// executed one a sample; CrKR is rebuilt from them with their mean as δ₀; phases without
+// learning take the greedy δ̄(s) and add nothing; every learning trial adds its (s, δ, cost).
+// Cross-check: a CrKR built here from the records' samples, in the same order, predicts every
+// δ the agent used in the phases without learning, and their σ².
+TEST(MompAgentCrkr, DemonstrationsSeedCrkrAndEveryLearningTrialAddsASample) {
+  const int kDemos = 6, kBefore = 3, kTrain = 8, kTest = 3;
+  const AgentRun r = runAgent(crkrScenario(kDemos, kBefore, kTrain, kTest), 3);
+  const AgentRun off = runAgent(crkrScenario(kDemos, kBefore, kTrain, kTest, "", ""), 3);
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(kDemos + kBefore + kTrain + kTest));
+
+  proto::CrkrAgentConfig cc;
+  cc.set_demonstration_phase("demonstrate");
+  cc = crkr_agent::validatedConfig(cc);
+  const kinematics::WamKinematics kin(kinematics::kinematicParamsFromProto(arm::wam7wParams()));
+  learning::Crkr demos(crkr_agent::crkrModelConfig(
+      cc, Eigen::VectorXd::Zero(crkr_agent::kDeltaDim), Eigen::MatrixXd()));
+  std::unique_ptr<learning::Crkr> model;
+  int executed_demos = 0, learned = 0;
+  for (std::size_t k = 0; k < r.records.size(); ++k) {
+    const auto& t = r.records[k];
+    const auto& a = t.agent();
+    const double samples = metric(t, "momp.crkr_samples");
+    if (t.phase() == "demonstrate") {
+      // As without CrKR: the planner's δ, the same mixture, the same ball.
+      const auto& b = off.records[k].agent();
+      EXPECT_EQ(a.executed(), b.executed()) << "trial " << k;
+      EXPECT_EQ(a.dominant(), b.dominant()) << "trial " << k;
+      EXPECT_EQ(a.hit_t_s(), b.hit_t_s()) << "trial " << k;
+      EXPECT_EQ(t.outcome(), off.records[k].outcome()) << "trial " << k;
+      if (a.executed()) {
+        ASSERT_EQ(a.crkr_state_size(), crkr_agent::kStateDim);
+        ASSERT_EQ(a.crkr_delta_size(), crkr_agent::kDeltaDim);
+        // The cost of the recorded distance; the executed stroke meets its own plan's ball.
+        EXPECT_DOUBLE_EQ(a.crkr_cost(), crkr_agent::trialCost(cc, a.ball_racket_distance_m()));
+        EXPECT_LT(a.ball_racket_distance_m(), 0.1) << "trial " << k;
+        demos.add(vec(a.crkr_state()), vec(a.crkr_delta()), a.crkr_cost());
+        ++executed_demos;
+      }
+      EXPECT_EQ(samples, executed_demos);
+      continue;
+    }
+    if (!model) {
+      ASSERT_GE(executed_demos, 1);
+      model = crkr_agent::withDemonstrationPrior(cc, demos, kin);
+    }
+    ASSERT_EQ(a.crkr_state_size(), crkr_agent::kStateDim) << "trial " << k << ": no s";
+    ASSERT_EQ(a.crkr_delta_size(), crkr_agent::kDeltaDim);
+    const Eigen::VectorXd s = vec(a.crkr_state()), delta = vec(a.crkr_delta());
+    Eigen::VectorXd mean(crkr_agent::kDeltaDim);
+    const double var = model->predict(s, mean);
+    EXPECT_NEAR(a.crkr_variance(), var, 1e-12) << "trial " << k;
+    if (t.phase() == "train") {
+      EXPECT_GT((delta - mean).norm(), 1e-9) << "trial " << k << ": a learning trial draws";
+      model->add(s, delta, a.crkr_cost());
+      ++learned;
+    } else {
+      EXPECT_LT((delta - mean).cwiseAbs().maxCoeff(), 1e-12) << "trial " << k << ": greedy";
+    }
+    EXPECT_EQ(samples, executed_demos + learned) << "trial " << k;
+  }
+  EXPECT_GE(executed_demos, kDemos - 2) << "the planner plays most of these balls";
+  EXPECT_EQ(learned, kTrain);
+  EXPECT_EQ(metric(r.records.back(), "momp.crkr_samples"), executed_demos + kTrain);
+}
+
+TEST(MompAgentCrkr, SameSeedSameDigestAndAResumedStudyEndsWithIt) {
+  const std::string text = crkrScenario(4, 2, 5, 2);
+  const AgentRun whole = runAgent(text, 4), again = runAgent(text, 4);
+  EXPECT_EQ(whole.result.digest_hex, again.result.digest_hex);
+  EXPECT_NE(whole.result.digest_hex, runAgent(crkrScenario(4, 2, 5, 2, "", ""), 4).result.digest_hex);
+  // Killed inside the demonstrations (before the rebuild) and in training (after it).
+  for (std::uint32_t stop : {2u, 8u}) {
+    const std::string dir = (std::filesystem::temp_directory_path() /
+                             ("ttsim_momp_crkr_resume_" + std::to_string(stop)))
+                                .string();
+    std::filesystem::remove_all(dir);
+    const AgentRun part = runAgent(text, 4, dir, stop);
+    ASSERT_FALSE(part.result.completed);
+    const StudyResult resumed =
+        resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+    EXPECT_TRUE(resumed.completed);
+    EXPECT_EQ(resumed.digest_hex, whole.result.digest_hex) << "stopped after " << stop;
+    std::filesystem::remove_all(dir);
+  }
+}
+
+// A bad CrKR setting is a scenario error (the CLI's exit code 2) naming the field.
+TEST(MompAgentCrkr, BadConfigIsNamed) {
+  const auto bad = [](const std::string& crkr) {
+    try {
+      runAgent(crkrScenario(1, 1, 1, 1, "", crkr), 1);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    } catch (const std::exception& e) {
+      return std::string("not a scenario error: ") + e.what();
+    }
+    return std::string("no error");
+  };
+  const std::string ridge = bad("ridge: -1");
+  EXPECT_NE(ridge.find("momp: config: crkr.ridge = -1: expected"), std::string::npos) << ridge;
+  const std::string phase = bad("demonstration_phase: 'teach'");
+  EXPECT_NE(phase.find("crkr.demonstration_phase = 'teach': expected the name of a study phase"),
+            std::string::npos)
+      << phase;
+  const std::string scales = bad("kernel_length_scale: [0.3]");
+  EXPECT_NE(scales.find("crkr.kernel_length_scale (count) = 1"), std::string::npos) << scales;
+  const std::string prior = bad("prior_teacher_plan: true");
+  EXPECT_NE(prior.find("crkr.prior_teacher_plan = true: expected false"), std::string::npos)
+      << prior;
 }
 
 // The rally observer: a rally goes on while the robot returns onto the court within
