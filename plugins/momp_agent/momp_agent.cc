@@ -581,9 +581,10 @@ void MompAgent::scheduleCrkrEvaluation(EngineContext& ctx) {
                                });
 }
 
-void MompAgent::finishCrkrTrial(EngineContext& ctx, proto::TrialRecord& record) {
-  (void)record;
-  if (crkr_decided_ && (crkr_demo_ ? executed_ : true)) {
+void MompAgent::finishCrkrTrial(EngineContext& ctx) {
+  // A demonstration is a sample only if it was played; CrKR's own δ always is (a refused
+  // stroke is charged refused_distance_m).
+  if (crkr_decided_ && (!crkr_demo_ || executed_)) {
     if (crkr_demo_) {
       // The demonstration's δ: its last plan (re-plans move it with the prediction).
       crkr_delta_.head<7>() = plan_.q_hit;
@@ -749,7 +750,7 @@ void MompAgent::onTrialEnd(EngineContext& ctx, proto::TrialRecord& record) {
   ctx.reportMetric("finished_at_rest", finishes_ > 0 ? 1.0 : 0.0);
   ctx.reportMetric("active", active);
   ctx.reportMetric("pruned", pruned_total);
-  if (crkr_) finishCrkrTrial(ctx, record);
+  if (crkr_) finishCrkrTrial(ctx);
   *record.mutable_agent() = rec_;
 }
 

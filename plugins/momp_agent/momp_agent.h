@@ -2,7 +2,7 @@
 // tennis on the world's arm with a movement library.
 //
 // Per ball:
-//   1. the supervisory level — the analytic player's planner (plugins/player/stroke.h
+//   1. the supervisory level (or CrKR, below) — the analytic player's planner (plugins/player/stroke.h
 //      HitPlanner): from the ball prediction, the hitting point on the virtual hitting plane,
 //      the racket velocity and normal that return the ball to the target, and by IK the joint
 //      position and velocity at the hit: the meta-parameters δ and the augmented state
@@ -105,7 +105,7 @@ class MompAgent final : public Component {
   void scheduleCrkrEvaluation(EngineContext& ctx);
   Eigen::Vector3d ballAt(double t_s) const;
   // At the trial's end: CrKR's sample (demonstration or report/discard) and its record.
-  void finishCrkrTrial(EngineContext& ctx, proto::TrialRecord& record);
+  void finishCrkrTrial(EngineContext& ctx);
 
   proto::MompAgentConfig cfg_;
   arm::ArmInterface& arm_;
