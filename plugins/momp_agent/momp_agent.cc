@@ -218,11 +218,22 @@ MompAgent::MompAgent(std::string name, const proto::MompAgentConfig& config,
       throw std::invalid_argument(who + "crkr.prior_teacher_plan = true: expected false (with "
                                   "MoMP the planner's δ are the demonstrations, not a prior)");
     }
+    // The demonstrations come first (after the single evaluation, if any): CrKR is rebuilt
+    // from them when the first other trial starts.
     bool found = false;
-    std::string phases;
+    std::string phases, before;
     for (const auto& ph : scenario.study().phase()) {
-      found = found || ph.name() == crkr_cfg_.demonstration_phase();
+      if (!found && ph.name() == crkr_cfg_.demonstration_phase()) found = true;
+      if (!found && before.empty() && !(cfg_.has_single() && ph.name() == cfg_.single().phase())) {
+        before = ph.name();
+      }
       phases += (phases.empty() ? "" : ", ") + ("'" + ph.name() + "'");
+    }
+    if (found && !before.empty()) {
+      throw std::invalid_argument(who + "crkr.demonstration_phase = '" +
+                                  crkr_cfg_.demonstration_phase() +
+                                  "': expected a phase before every other one (CrKR's initial "
+                                  "policy), but phase '" + before + "' comes first");
     }
     if (!found) {
       throw std::invalid_argument(who + "crkr.demonstration_phase = '" +

@@ -755,6 +755,11 @@ TEST(MompAgentCrkr, BadConfigIsNamed) {
   EXPECT_NE(phase.find("crkr.demonstration_phase = 'teach': expected the name of a study phase"),
             std::string::npos)
       << phase;
+  const std::string late = bad("demonstration_phase: 'train'");
+  EXPECT_NE(late.find("crkr.demonstration_phase = 'train': expected a phase before every other "
+                      "one (CrKR's initial policy), but phase 'demonstrate' comes first"),
+            std::string::npos)
+      << late;
   const std::string scales = bad("kernel_length_scale: [0.3]");
   EXPECT_NE(scales.find("crkr.kernel_length_scale (count) = 1"), std::string::npos) << scales;
   const std::string prior = bad("prior_teacher_plan: true");
