@@ -737,6 +737,26 @@ TEST(MompAgentCrkr, SameSeedSameDigestAndAResumedStudyEndsWithIt) {
   }
 }
 
+// crkr_draw_without_learning: the phases without learning draw δ as well (from the trial's own
+// "crkr" stream), and still add nothing; the demonstrations are untouched by it.
+TEST(MompAgentCrkr, DrawingWithoutLearningExploresButLearnsNothing) {
+  const AgentRun greedy = runAgent(crkrScenario(4, 3, 1, 1), 8);
+  const AgentRun drawn = runAgent(crkrScenario(4, 3, 1, 1, " crkr_draw_without_learning: true"), 8);
+  ASSERT_EQ(greedy.records.size(), drawn.records.size());
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(greedy.records[k].digest(), drawn.records[k].digest()) << "demonstration " << k;
+  }
+  const double demos = metric(drawn.records[3], "momp.crkr_samples");
+  for (std::size_t k = 4; k < 7; ++k) {
+    const auto& g = greedy.records[k].agent();
+    const auto& d = drawn.records[k].agent();
+    ASSERT_EQ(d.crkr_delta_size(), crkr_agent::kDeltaDim);
+    ASSERT_EQ(g.crkr_delta_size(), crkr_agent::kDeltaDim);
+    EXPECT_GT((vec(d.crkr_delta()) - vec(g.crkr_delta())).norm(), 1e-9) << "trial " << k;
+    EXPECT_EQ(metric(drawn.records[k], "momp.crkr_samples"), demos) << "trial " << k;
+  }
+}
+
 // A bad CrKR setting is a scenario error (the CLI's exit code 2) naming the field.
 TEST(MompAgentCrkr, BadConfigIsNamed) {
   const auto bad = [](const std::string& crkr) {
