@@ -487,7 +487,7 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
   }
   // First plan (or a retry after a refusal): the supervisory level's meta-parameters — the
   // analytic planner's, or CrKR's δ with the racket's state at the hit for the gate.
-  player::HitPlan h;
+  player::HitPlan h, aimed;
   Eigen::VectorXd x;
   if (crkr_trial_) {
     h = crkrPlan();
@@ -500,9 +500,28 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     racket.p_ball_W = h.p_racket_W;
     x = situation(stage_[kHit]->config().fields, racket, h.t_hit_s - t0);
   } else {
-    h = planner_.plan(
-        t_hit, p, v, rest_, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
-        clearance_m_ + 0.03);
+    // plan() as aim() then reach(), so that the mixture's own IK seed below reaches the same
+    // aim. As in the analytic player, if the slowest racket's hitting posture is out of
+    // reach, the next slowest flight times (planner.flight_time_fallbacks).
+    const player::HitPlanner::Clearance clearance = [this](const Vector7d& q) {
+      return tableDistance(q);
+    };
+    aimed = planner_.aim(t_hit, p, v);
+    h = aimed;
+    if (h.reason.empty()) planner_.reach(h, rest_, clearance, clearance_m_ + 0.03);
+    if (!h.ok && h.reason.rfind("unreachable", 0) == 0 && pc.flight_time_fallbacks() > 0) {
+      const std::vector<player::HitPlan> aims = planner_.aimAll(t_hit, p, v);
+      const std::size_t n = std::min<std::size_t>(aims.size(), 1 + std::size_t{pc.flight_time_fallbacks()});
+      for (std::size_t k = 1; k < n; ++k) {
+        player::HitPlan a = aims[k];
+        planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
+        if (a.ok) {
+          aimed = aims[k];
+          h = a;
+          break;
+        }
+      }
+    }
     if (!h.ok) {
       if (!selected_) refuse(h.reason);
       return;
@@ -538,9 +557,9 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       for (int i = 0; i < library_.size(); ++i) {
         if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
       }
-      const player::HitPlan hs = planner_.plan(
-          t_hit, p, v, seed, 1.0, [this](const Vector7d& q) { return tableDistance(q); },
-          clearance_m_ + 0.03);
+      player::HitPlan hs = aimed;
+      planner_.reach(hs, seed, [this](const Vector7d& q) { return tableDistance(q); },
+                     clearance_m_ + 0.03);
       if (hs.ok) hm = hs;
     }
     plan_ = hm;

@@ -533,9 +533,11 @@ TEST(MompAgent, EveryStrokeReplayedInItsOwnSituationReturnsTheBall) {
     EXPECT_EQ(t.outcome(), proto::RETURNED_ON) << "trial " << t.index();
   }
   EXPECT_EQ(replayed, lib.size());
-  // Measured: 8 of 10 strokes pass the checks in their own situation (seed 5); over the
-  // 300-stroke library (scenarios/paper/replay_sim300.pbtxt) 245 pass and all 245 return.
-  EXPECT_GE(executed, lib.size() - 3);
+  // Measured: every stroke passes the checks in its own situation here (seed 5), and over the
+  // 300-stroke library (scenarios/paper/replay_sim300.pbtxt) all 300 pass and return, since
+  // the teacher and the MoMP agent's planner fall back on the same slower-racket flight times
+  // (before: 8 of 10 here, 245 of 300 there).
+  EXPECT_EQ(executed, lib.size());
 }
 
 TEST(MompAgent, BadConfigIsNamed) {
