@@ -13,6 +13,9 @@
 //   BM_FullDefault_AllTrials    the whole default run, all 100 trials (`ttsim run`'s study,
 //                               without its output files): issue 6's figure is this one's
 //                               x_realtime, the average trial of the default run
+//   BM_Drag_AllTrials           the same 100 serves with air drag and Magnus in the world and
+//                               drag in the robot's EKF and return planner (the setting of
+//                               the real-robot studies P7-P9)
 // Figures, on this thread's CPU time (the cost on one core, whatever else runs):
 //   x_realtime         simulated seconds per CPU second
 //   ms_per_trial       CPU milliseconds per trial
@@ -70,6 +73,16 @@ study { phase { name: "main" trials: 100 } }
 plugin { name: "player" type: "analytic_player" config: "drag_k_per_m: 0" }
 )";
 
+const char* kDrag = R"(schema_version: 1
+name: "bench-drag"
+launcher { mode: PAPER_SIMULATION }
+cameras { rate_hz: 60 }
+arm {}
+study { phase { name: "main" trials: 100 } }
+plugin { name: "ball_ekf" type: "ball_ekf" config: "hit_plane_y_m: 0.0" }
+plugin { name: "player" type: "analytic_player" }
+)";
+
 struct Run {
   double cpu_s = 0.0, sim_s = 0.0;
   double success = 0.0;
@@ -102,6 +115,8 @@ const LoadedScenario& scenario(const char* text) {
   static const LoadedScenario player =
       loadScenarioText(kOraclePlayer, "oracle-player.pbtxt", app::validationEnv());
   static const LoadedScenario full = loadDefaultScenario(app::validationEnv());
+  static const LoadedScenario drag = loadScenarioText(kDrag, "drag.pbtxt", app::validationEnv());
+  if (text == kDrag) return drag;
   if (text == kBaseline) return base;
   if (text == kOraclePlayer) return player;
   return full;
@@ -149,10 +164,10 @@ void bench(benchmark::State& state, const char* text) {
   state.counters["success_rate"] = success;
 }
 
-// The whole default run, all its trials per iteration (as `ttsim run` with no arguments).
-void BM_FullDefault_AllTrials(benchmark::State& state) {
+// A whole study, all its trials per iteration (the default: as `ttsim run` with no arguments).
+void allTrials(benchmark::State& state, const char* text) {
   const double base = baselinePerTrial_s();
-  const LoadedScenario& sc = scenario(nullptr);
+  const LoadedScenario& sc = scenario(text);
   const std::uint32_t trials = planTrials(sc.scenario, 0).size();
   double cpu = 0.0, sim = 0.0, success = 0.0;
   int n = 0;
@@ -172,6 +187,8 @@ void BM_FullDefault_AllTrials(benchmark::State& state) {
   state.counters["success_rate"] = success;
 }
 
+void BM_FullDefault_AllTrials(benchmark::State& s) { allTrials(s, nullptr); }
+void BM_Drag_AllTrials(benchmark::State& s) { allTrials(s, kDrag); }
 void BM_Baseline_OracleNoPlayer(benchmark::State& s) { bench(s, kBaseline); }
 void BM_OraclePlayer(benchmark::State& s) { bench(s, kOraclePlayer); }
 void BM_FullDefault(benchmark::State& s) { bench(s, nullptr); }
@@ -181,6 +198,7 @@ BENCHMARK(BM_OraclePlayer)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_FullDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_FullDefault_SimbodyArm)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_FullDefault_AllTrials)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Drag_AllTrials)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace ttsim

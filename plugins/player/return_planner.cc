@@ -14,17 +14,28 @@ void derivative(const FlightModel& m, const Eigen::Vector3d& v, Eigen::Vector3d&
   a.z() -= m.g_mps2;
 }
 
+// The stage velocities and accelerations of one RK4 step of h from velocity v (the position
+// does not enter the flight's dynamics).
+struct Rk4Stages {
+  Eigen::Vector3d v2, v3, v4, a1, a2, a3, a4;
+};
+
+Rk4Stages rk4Stages(const FlightModel& m, const Eigen::Vector3d& v, double h) {
+  Rk4Stages s;
+  derivative(m, v, s.a1);
+  s.v2 = v + 0.5 * h * s.a1;
+  derivative(m, s.v2, s.a2);
+  s.v3 = v + 0.5 * h * s.a2;
+  derivative(m, s.v3, s.a3);
+  s.v4 = v + h * s.a3;
+  derivative(m, s.v4, s.a4);
+  return s;
+}
+
 void rk4(const FlightModel& m, Eigen::Vector3d& p, Eigen::Vector3d& v, double h) {
-  Eigen::Vector3d a1, a2, a3, a4;
-  derivative(m, v, a1);
-  const Eigen::Vector3d v2 = v + 0.5 * h * a1;
-  derivative(m, v2, a2);
-  const Eigen::Vector3d v3 = v + 0.5 * h * a2;
-  derivative(m, v3, a3);
-  const Eigen::Vector3d v4 = v + h * a3;
-  derivative(m, v4, a4);
-  p += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
-  v += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  const Rk4Stages s = rk4Stages(m, v, h);
+  p += h / 6.0 * (v + 2.0 * s.v2 + 2.0 * s.v3 + s.v4);
+  v += h / 6.0 * (s.a1 + 2.0 * s.a2 + 2.0 * s.a3 + s.a4);
 }
 
 }  // namespace
@@ -92,29 +103,22 @@ void flyWithSensitivity(const FlightModel& m, const Eigen::Vector3d& p0, const E
   p = p0;
   Eigen::Vector3d v = v0;
   Eigen::Matrix3d Sp = Eigen::Matrix3d::Zero(), Sv = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d a1, a2, a3, a4;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d pa = p, va = v;
-    derivative(m, v, a1);
-    const Eigen::Vector3d v2 = v + 0.5 * h * a1;
-    derivative(m, v2, a2);
-    const Eigen::Vector3d v3 = v + 0.5 * h * a2;
-    derivative(m, v3, a3);
-    const Eigen::Vector3d v4 = v + h * a3;
-    derivative(m, v4, a4);
+    const Rk4Stages st = rk4Stages(m, v, h);
     if (Sp_out) {
       const Eigen::Matrix3d M1 = dragJacobianTimes(m, va, Sv);
       const Eigen::Matrix3d S2 = Sv + 0.5 * h * M1;
-      const Eigen::Matrix3d M2 = dragJacobianTimes(m, v2, S2);
+      const Eigen::Matrix3d M2 = dragJacobianTimes(m, st.v2, S2);
       const Eigen::Matrix3d S3 = Sv + 0.5 * h * M2;
-      const Eigen::Matrix3d M3 = dragJacobianTimes(m, v3, S3);
+      const Eigen::Matrix3d M3 = dragJacobianTimes(m, st.v3, S3);
       const Eigen::Matrix3d S4 = Sv + h * M3;
-      const Eigen::Matrix3d M4 = dragJacobianTimes(m, v4, S4);
+      const Eigen::Matrix3d M4 = dragJacobianTimes(m, st.v4, S4);
       Sp += h / 6.0 * (Sv + 2.0 * S2 + 2.0 * S3 + S4);
       Sv += h / 6.0 * (M1 + 2.0 * M2 + 2.0 * M3 + M4);
     }
-    p += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
-    v += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    p += h / 6.0 * (v + 2.0 * st.v2 + 2.0 * st.v3 + st.v4);
+    v += h / 6.0 * (st.a1 + 2.0 * st.a2 + 2.0 * st.a3 + st.a4);
     if (std::isnan(z_plane) && (p.y() - plane_y) * dir >= 0.0) {
       z_plane = hermiteHeightAt(pa, va, p, v, h, plane_y);
     }
