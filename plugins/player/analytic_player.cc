@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 #include "models/arm/arm_params.h"
@@ -146,6 +147,10 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
       aims.size(), planned_ ? 1 : 1 + std::size_t{cfg_.flight_time_fallbacks()});
   bool out_of_reach = true;  // the IK converged from no seed, for every flight time tried
   std::string first_why;
+  // The first flight time's hitting posture (if its IK converged): the fallbacks' IK seed.
+  // Their racket targets are a few centimetres and degrees away, so the seed alone converges
+  // in a few iterations; one that does not is not pursued (no restarts, no other seeds).
+  std::optional<Vector7d> first_q_hit;
   for (std::size_t c = 0; c < n_aims && !stroke; ++c) {
     const HitPlan& aimed = aims[c];
     bool reach_out = false;
@@ -162,18 +167,20 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     };
     std::array<Failed, 5> failed;
     int n_failed = 0;
-    // A fallback flight time gets the first attempt only (the usual seed, and the extra
-    // seeds the clearance asks for): the other seeds' IK runs are most of a failed plan's
-    // cost and rarely give a stroke the first attempt did not.
+    // A fallback flight time gets one attempt, from the first flight time's posture: the
+    // other seeds' IK runs are most of a failed plan's cost.
     const int attempts = c == 0 ? 5 : 1;
     for (int attempt = 0; attempt < attempts && !stroke; ++attempt) {
       Vector7d seed = attempt == 0 ? first_seed : rest_;
       if (attempt > 0) seed[attempt <= 2 ? 0 : 2] += attempt % 2 ? -0.5 : 0.5;
       h = aimed;
       if (h.reason.empty()) {
-        if (attempt == 0) {
+        if (c > 0) {
+          planner_.reach(h, *first_q_hit, {}, 0.0, nullptr, 0);
+        } else if (attempt == 0) {
           planner_.reach(h, seed, [this](const Vector7d& q) { return table_.distance_m(q); },
                          clearance_m_ + 0.03, &ik_memo);
+          if (h.reason.rfind("unreachable: IK residual", 0) != 0) first_q_hit = h.q_hit;
         } else {
           planner_.reach(h, seed, {}, 0.0, &ik_memo);
         }
@@ -221,7 +228,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
     // Out of the IK's reach: the other flight times move the racket's target by a few
     // centimetres and turn its normal; they are not tried (over 1,000 oracle serves with and
     // without drag, trying them returned no more balls).
-    if (reach_out) break;
+    if (reach_out || !first_q_hit) break;
   }
   if (!stroke) why = first_why;
   if (!stroke) {

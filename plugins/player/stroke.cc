@@ -130,10 +130,11 @@ std::vector<HitPlan> HitPlanner::aimAll(double t_hit_s, const Eigen::Vector3d& p
 }
 
 void HitPlanner::reach(HitPlan& h, const Vector7d& q_seed, const Clearance& clearance,
-                       double wanted_m, kinematics::IkRunMemo* ik_memo) const {
+                       double wanted_m, kinematics::IkRunMemo* ik_memo, int ik_restarts) const {
   kinematics::IkOptions o;
   o.posture = rest_;
   o.limit_margin_rad = cfg_.limit_margin_rad();
+  if (ik_restarts >= 0) o.restarts = ik_restarts;
   kinematics::IkResult ik =
       kin_.solveIk(h.p_racket_W, h.racket.n_W, q_seed, o, h.q_hit, ik_memo);
   if (clearance && (!ik.converged || clearance(h.q_hit) < wanted_m)) {

@@ -90,8 +90,10 @@ class HitPlanner {
   std::vector<HitPlan> aimAll(double t_hit_s, const Eigen::Vector3d& p_ball_W,
                               const Eigen::Vector3d& v_in_W, double speed_scale = 1.0,
                               AimMemo* memo = nullptr) const;
+  /// `ik_restarts` >= 0 overrides the IK's restarts after its seed (0: the seed alone).
   void reach(HitPlan& aimed, const Vector7d& q_seed, const Clearance& clearance = {},
-             double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr) const;
+             double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr,
+             int ik_restarts = -1) const;
 
   const kinematics::WamKinematics& kinematics() const { return kin_; }
   const proto::AnalyticPlayerConfig& config() const { return cfg_; }
