@@ -261,14 +261,18 @@ TEST(MixedStroke, ChangesNearAStageEndAreRefusedOrApplied) {
 
 // --- The agent on the simulated arm --------------------------------------------------------
 
-std::string agentScenario(int untrained, int train, const std::string& extra = "") {
-  std::string s = R"(schema_version: 1
-name: "momp-agent-test"
+// A scenario's head: the paper's simulation setting (no drag, the true ball state), the arm.
+std::string oracleHead(const std::string& name) {
+  return "schema_version: 1\nname: \"" + name + R"("
 world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
 launcher { mode: PAPER_SIMULATION }
 oracle {}
 arm {}
 )";
+}
+
+std::string agentScenario(int untrained, int train, const std::string& extra = "") {
+  std::string s = oracleHead("momp-agent-test");
   s += "study { phase { name: \"untrained\" trials: " + std::to_string(untrained) + " }";
   if (train > 0) s += " phase { name: \"train\" trials: " + std::to_string(train) + " learning: true }";
   s += " }\n";
@@ -629,13 +633,7 @@ plugin { name: "momp" type: "momp_player" config: "library: ')" + libraryPath() 
 // `crkr`: the contents of the crkr block (empty: no CrKR).
 std::string crkrScenario(int demos, int before, int train, int test, const std::string& extra = "",
                          const std::string& crkr = "demonstration_phase: 'demonstrate'") {
-  std::string s = R"(schema_version: 1
-name: "momp-crkr-test"
-world { ball_model { flight { drag_enabled: false magnus_enabled: false } } }
-launcher { mode: PAPER_SIMULATION }
-oracle {}
-arm {}
-)";
+  std::string s = oracleHead("momp-crkr-test");
   s += "study { phase { name: \"demonstrate\" trials: " + std::to_string(demos) + " }";
   s += " phase { name: \"untrained\" trials: " + std::to_string(before) + " }";
   s += " phase { name: \"train\" trials: " + std::to_string(train) + " learning: true }";
