@@ -142,49 +142,39 @@ double simbodyArmPerTrial_s() {
   return b;
 }
 
-void bench(benchmark::State& state, const char* text) {
+// Runs `sc` once per benchmark iteration (`trials` per run, 0 = the whole study) and sets the
+// counters every benchmark reports; returns the CPU seconds per trial.
+double timeRuns(benchmark::State& state, const LoadedScenario& sc, std::uint32_t trials) {
   const double base = baselinePerTrial_s();
-  const double simbody_arm = simbodyArmPerTrial_s();
-  const LoadedScenario& sc = scenario(text);
+  const std::uint32_t per_run = trials > 0 ? trials : planTrials(sc.scenario, 0).size();
   double cpu = 0.0, sim = 0.0, success = 0.0;
   int n = 0;
   for (auto _ : state) {
-    const Run r = runOnce(sc);
+    const Run r = runOnce(sc, trials);
     cpu += r.cpu_s;
     sim += r.sim_s;
     success = r.success;
     ++n;
   }
-  const double per_trial = cpu / (n * kTrials);
+  const double per_trial = cpu / (n * per_run);
   state.counters["x_realtime"] = sim / cpu;
   state.counters["ms_per_trial"] = 1e3 * per_trial;
   state.counters["vs_baseline"] = per_trial / base;
-  state.counters["vs_simbody_arm"] = per_trial / simbody_arm;
-  state.counters["sim_s_per_trial"] = sim / (n * kTrials);
+  state.counters["sim_s_per_trial"] = sim / (n * per_run);
   state.counters["success_rate"] = success;
+  return per_trial;
+}
+
+void bench(benchmark::State& state, const char* text) {
+  const double simbody_arm = simbodyArmPerTrial_s();
+  state.counters["vs_simbody_arm"] = timeRuns(state, scenario(text), kTrials) / simbody_arm;
 }
 
 // A whole study, all its trials per iteration (the default: as `ttsim run` with no arguments).
 void allTrials(benchmark::State& state, const char* text) {
-  const double base = baselinePerTrial_s();
   const LoadedScenario& sc = scenario(text);
-  const std::uint32_t trials = planTrials(sc.scenario, 0).size();
-  double cpu = 0.0, sim = 0.0, success = 0.0;
-  int n = 0;
-  for (auto _ : state) {
-    const Run r = runOnce(sc, 0);
-    cpu += r.cpu_s;
-    sim += r.sim_s;
-    success = r.success;
-    ++n;
-  }
-  const double per_trial = cpu / (n * trials);
-  state.counters["x_realtime"] = sim / cpu;
-  state.counters["ms_per_trial"] = 1e3 * per_trial;
-  state.counters["vs_baseline"] = per_trial / base;
-  state.counters["sim_s_per_trial"] = sim / (n * trials);
-  state.counters["trials"] = trials;
-  state.counters["success_rate"] = success;
+  timeRuns(state, sc, 0);
+  state.counters["trials"] = planTrials(sc.scenario, 0).size();
 }
 
 void BM_FullDefault_AllTrials(benchmark::State& s) { allTrials(s, nullptr); }

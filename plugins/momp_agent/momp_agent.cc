@@ -500,17 +500,18 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     racket.p_ball_W = h.p_racket_W;
     x = situation(stage_[kHit]->config().fields, racket, h.t_hit_s - t0);
   } else {
-    // plan() as aim() then reach(), so that the mixture's own IK seed below reaches the same
-    // aim. As in the analytic player, if the slowest racket's hitting posture is out of
-    // reach, the next slowest flight times (planner.flight_time_fallbacks).
+    // plan() as its aim (every flight time's, solved once) then reach(), so that the mixture's
+    // own IK seed below reaches the same aim. As in the analytic player, if the slowest
+    // racket's hitting posture is out of reach, the next slowest flight times
+    // (planner.flight_time_fallbacks).
     const player::HitPlanner::Clearance clearance = [this](const Vector7d& q) {
       return tableDistance(q);
     };
-    aimed = planner_.aim(t_hit, p, v);
+    const std::vector<player::HitPlan> aims = planner_.aimAll(t_hit, p, v);
+    aimed = aims.empty() ? player::HitPlanner::noReturnFlight(t_hit, p, v) : aims.front();
     h = aimed;
     if (h.reason.empty()) planner_.reach(h, rest_, clearance, clearance_m_ + 0.03);
     if (!h.ok && h.reason.rfind("unreachable", 0) == 0 && pc.flight_time_fallbacks() > 0) {
-      const std::vector<player::HitPlan> aims = planner_.aimAll(t_hit, p, v);
       const std::size_t n = std::min<std::size_t>(aims.size(), 1 + std::size_t{pc.flight_time_fallbacks()});
       for (std::size_t k = 1; k < n; ++k) {
         player::HitPlan a = aims[k];

@@ -142,7 +142,7 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   // posture. The slowest racket's flight time first; if no stroke to it can be executed,
   // the next slowest ones (flight_time_fallbacks), each with its own attempts.
   std::vector<HitPlan> aims = planner_.aimAll(t_hit, p, v, speed_scale_, &aim_memo_);
-  if (aims.empty()) aims.push_back(planner_.aim(t_hit, p, v, speed_scale_));   // its reason
+  if (aims.empty()) aims.push_back(HitPlanner::noReturnFlight(t_hit, p, v));   // its reason
   const std::size_t n_aims = std::min<std::size_t>(
       aims.size(), planned_ ? 1 : 1 + std::size_t{cfg_.flight_time_fallbacks()});
   bool out_of_reach = true;  // the IK converged from no seed, for every flight time tried

@@ -48,7 +48,11 @@ HitPlan HitPlanner::plan(double t_hit_s, const Eigen::Vector3d& p_ball,
 HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eigen::Vector3d& v_in,
                         double speed_scale, AimMemo* memo) const {
   std::vector<HitPlan> all = aimAll(t_hit_s, p_ball, v_in, speed_scale, memo);
-  if (!all.empty()) return all.front();
+  return all.empty() ? noReturnFlight(t_hit_s, p_ball, v_in) : all.front();
+}
+
+HitPlan HitPlanner::noReturnFlight(double t_hit_s, const Eigen::Vector3d& p_ball,
+                                   const Eigen::Vector3d& v_in) {
   HitPlan h;
   h.t_hit_s = t_hit_s;
   h.p_ball_W = p_ball;

@@ -90,6 +90,9 @@ class HitPlanner {
   std::vector<HitPlan> aimAll(double t_hit_s, const Eigen::Vector3d& p_ball_W,
                               const Eigen::Vector3d& v_in_W, double speed_scale = 1.0,
                               AimMemo* memo = nullptr) const;
+  /// The plan aim() returns when aimAll() finds nothing: the ball, and the reason.
+  static HitPlan noReturnFlight(double t_hit_s, const Eigen::Vector3d& p_ball_W,
+                                const Eigen::Vector3d& v_in_W);
   /// `ik_restarts` >= 0 overrides the IK's restarts after its seed (0: the seed alone).
   void reach(HitPlan& aimed, const Vector7d& q_seed, const Clearance& clearance = {},
              double wanted_m = 0.0, kinematics::IkRunMemo* ik_memo = nullptr,

@@ -122,12 +122,18 @@ TEST(WamPlant, GravityCompensationHoldsTheArmWithin1e6RadFor2s) {
   EXPECT_GT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-2);
 }
 
-TEST(TableGuard, TableFromTheScenarioWorldAndExactDistances) {
+// The simulation study's world: the WAM's base 1.67 m above the floor, a 0.76 m table 0.3 m
+// from the robot.
+proto::World simulationWorld() {
   proto::World w;
   w.set_base_height_m(1.67);
   w.mutable_table()->set_distance_m(0.3);
   w.mutable_table()->set_height_m(0.76);
-  const TableBox t = tableBoxFromWorld(w);
+  return w;
+}
+
+TEST(TableGuard, TableFromTheScenarioWorldAndExactDistances) {
+  const TableBox t = tableBoxFromWorld(simulationWorld());
   EXPECT_NEAR(t.topZ_W_m(), -0.91, 1e-12);
   EXPECT_NEAR(t.center_W_m().y(), -(0.3 + 1.37), 1e-12);
   const TableGuard guard(wam7wParams(), t);
@@ -153,11 +159,7 @@ TEST(TableGuard, TableFromTheScenarioWorldAndExactDistances) {
 // The displacement bound (what lets a stroke check skip configurations) covers the change
 // of every geometry's exact distance to the table, for joint moves small and large.
 TEST(TableGuard, DisplacementBoundCoversEveryDistanceChange) {
-  proto::World w;
-  w.set_base_height_m(1.67);
-  w.mutable_table()->set_distance_m(0.3);
-  w.mutable_table()->set_height_m(0.76);
-  const TableGuard guard(wam7wParams(), tableBoxFromWorld(w));
+  const TableGuard guard(wam7wParams(), tableBoxFromWorld(simulationWorld()));
   const DhChain chain(wam7wParams());
   std::mt19937_64 rng(5);
   int moved = 0;
@@ -191,11 +193,7 @@ TEST(TableGuard, DisplacementBoundCoversEveryDistanceChange) {
 // checkClearance gives minDistance's verdict (and, when a geometry is too close, its very
 // result) at clearances around the player's, over configurations across the joint space.
 TEST(TableGuard, CheckClearanceNeverPassesAConfigurationMinDistanceFails) {
-  proto::World w;
-  w.set_base_height_m(1.67);
-  w.mutable_table()->set_distance_m(0.3);
-  w.mutable_table()->set_height_m(0.76);
-  const TableGuard guard(wam7wParams(), tableBoxFromWorld(w));
+  const TableGuard guard(wam7wParams(), tableBoxFromWorld(simulationWorld()));
   const DhChain chain(wam7wParams());
   std::mt19937_64 rng(7);
   int passed = 0, failed = 0, skipped_by_box = 0;

@@ -17,6 +17,12 @@ namespace {
 
 WamKinematicParams nominal() { return kinematicParamsFromProto(arm::wam7wParams()); }
 
+Vector7d restPosture() {
+  Vector7d q;
+  for (int i = 0; i < kDof; ++i) q[i] = arm::wam7wParams().rest_q_rad(i);
+  return q;
+}
+
 // The DH base frame and the tool plate: what the §3.1 vectors are stated in.
 WamKinematicParams toolPlateInBaseFrame() {
   WamKinematicParams p = nominal();
@@ -126,8 +132,7 @@ TEST(WamKinematics, JacobianMatchesCentralDifferences) {
 TEST(WamKinematics, IkReaches1000RandomHittingPosesWithin1mmAnd1Degree) {
   const WamKinematicParams p = nominal();
   const WamKinematics k(p);
-  Vector7d q_rest;
-  for (int i = 0; i < kDof; ++i) q_rest[i] = arm::wam7wParams().rest_q_rad(i);
+  const Vector7d q_rest = restPosture();
   std::mt19937_64 rng(6);
   const Eigen::Vector3d lo(-0.2, -0.9, -0.75), hi(0.8, -0.3, -0.35);
   IkOptions o;
@@ -179,8 +184,7 @@ void expectSameResult(const IkResult& a, const Vector7d& qa, const IkResult& b,
 TEST(WamKinematics, IkRunMemoGivesTheSameResultsBitForBit) {
   const WamKinematicParams p = nominal();
   const WamKinematics k(p);
-  Vector7d q_rest;
-  for (int i = 0; i < kDof; ++i) q_rest[i] = arm::wam7wParams().rest_q_rad(i);
+  const Vector7d q_rest = restPosture();
   std::mt19937_64 rng(8);
   std::uniform_real_distribution<double> far(-0.6, 0.6);
   IkOptions o;
@@ -229,8 +233,7 @@ TEST(WamKinematics, IkRunMemoGivesTheSameResultsBitForBit) {
 // uses all its iterations.
 TEST(WamKinematics, IkRepeatedStartCountsAsRunWithoutRunning) {
   const WamKinematics k(nominal());
-  Vector7d q_rest;
-  for (int i = 0; i < kDof; ++i) q_rest[i] = arm::wam7wParams().rest_q_rad(i);
+  const Vector7d q_rest = restPosture();
   IkOptions o;
   o.posture = q_rest;
   o.restarts = 2;

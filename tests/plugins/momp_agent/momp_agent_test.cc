@@ -301,6 +301,18 @@ AgentRun runAgent(const std::string& text, std::uint64_t seed, const std::string
   return r;
 }
 
+// Runs `text` with `seed` into a fresh temporary folder `name`, killed after `stop_after`
+// trials, and resumes it from that folder into `resumed` (the folder is removed after).
+void killAndResume(const std::string& text, std::uint64_t seed, const std::string& name,
+                   std::uint32_t stop_after, StudyResult& resumed) {
+  const std::string dir = (std::filesystem::temp_directory_path() / name).string();
+  std::filesystem::remove_all(dir);
+  const AgentRun part = runAgent(text, seed, dir, stop_after);
+  ASSERT_FALSE(part.result.completed);
+  resumed = resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+  std::filesystem::remove_all(dir);
+}
+
 double metric(const proto::TrialRecord& t, const std::string& name) {
   for (const auto& m : t.metric()) {
     if (m.name() == name) return m.value();
@@ -442,16 +454,10 @@ TEST(MompAgent, MixtureSeededIkReturnsBallsAsThePlannersDoes) {
 TEST(MompAgent, ResumedStudyEndsWithTheSameDigest) {
   const std::string text = agentScenario(3, 9);
   const AgentRun whole = runAgent(text, 4);
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "ttsim_momp_agent_resume").string();
-  std::filesystem::remove_all(dir);
-  const AgentRun part = runAgent(text, 4, dir, 7);
-  ASSERT_FALSE(part.result.completed);
-  const StudyResult resumed =
-      resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+  StudyResult resumed;
+  ASSERT_NO_FATAL_FAILURE(killAndResume(text, 4, "ttsim_momp_agent_resume", 7, resumed));
   EXPECT_TRUE(resumed.completed);
   EXPECT_EQ(resumed.digest_hex, whole.result.digest_hex);
-  std::filesystem::remove_all(dir);
 }
 
 // Thompson exploration of the gate draws from the agent's "gate" stream only in learning
@@ -476,15 +482,9 @@ TEST(MompAgent, ExplorationDrawsOnlyWhileLearningAndIsReproducible) {
     }
   }
   EXPECT_TRUE(differs) << "Thompson sampling chose as the greedy gate in every training trial";
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "ttsim_momp_agent_explore_resume").string();
-  std::filesystem::remove_all(dir);
-  const AgentRun part = runAgent(text, 6, dir, 9);
-  ASSERT_FALSE(part.result.completed);
-  const StudyResult resumed =
-      resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+  StudyResult resumed;
+  ASSERT_NO_FATAL_FAILURE(killAndResume(text, 6, "ttsim_momp_agent_explore_resume", 9, resumed));
   EXPECT_EQ(resumed.digest_hex, a.result.digest_hex);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(MompAgent, SingleEvaluationUsesOneStrokeAtATime) {
@@ -723,17 +723,11 @@ TEST(MompAgentCrkr, SameSeedSameDigestAndAResumedStudyEndsWithIt) {
   EXPECT_NE(whole.result.digest_hex, runAgent(crkrScenario(4, 2, 5, 2, "", ""), 4).result.digest_hex);
   // Killed inside the demonstrations (before the rebuild) and in training (after it).
   for (std::uint32_t stop : {2u, 8u}) {
-    const std::string dir = (std::filesystem::temp_directory_path() /
-                             ("ttsim_momp_crkr_resume_" + std::to_string(stop)))
-                                .string();
-    std::filesystem::remove_all(dir);
-    const AgentRun part = runAgent(text, 4, dir, stop);
-    ASSERT_FALSE(part.result.completed);
-    const StudyResult resumed =
-        resumeStudy(dir, app::simulationBuilder(), app::validationEnv(), StudyOptions{});
+    StudyResult resumed;
+    ASSERT_NO_FATAL_FAILURE(
+        killAndResume(text, 4, "ttsim_momp_crkr_resume_" + std::to_string(stop), stop, resumed));
     EXPECT_TRUE(resumed.completed);
     EXPECT_EQ(resumed.digest_hex, whole.result.digest_hex) << "stopped after " << stop;
-    std::filesystem::remove_all(dir);
   }
 }
 
