@@ -537,10 +537,11 @@ TEST(MompAgent, EveryStrokeReplayedInItsOwnSituationReturnsTheBall) {
     EXPECT_EQ(t.outcome(), proto::RETURNED_ON) << "trial " << t.index();
   }
   EXPECT_EQ(replayed, lib.size());
-  // Measured: every stroke passes the checks in its own situation here (seed 5), and over the
-  // 300-stroke library (scenarios/paper/replay_sim300.pbtxt) all 300 pass and return, since
-  // the teacher and the MoMP agent's planner fall back on the same slower-racket flight times
-  // (before: 8 of 10 here, 245 of 300 there).
+  // Measured: every stroke passes the checks in its own situation here (seed 5; before the
+  // planner's fallback flight times, 8 of 10). Over the 300-stroke library
+  // (scenarios/paper/replay_sim300.pbtxt) 290 pass and all 290 return; the other 10 are balls
+  // the teacher played with a fallback flight time because its first stroke came too near the
+  // table, and MoMP falls back only when the first posture is out of reach.
   EXPECT_EQ(executed, lib.size());
 }
 
