@@ -487,10 +487,18 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
   }
   // First plan (or a retry after a refusal): the supervisory level's meta-parameters — the
   // analytic planner's, or CrKR's δ with the racket's state at the hit for the gate.
-  player::HitPlan h, aimed;
+  const player::HitPlanner::Clearance clearance = [this](const Vector7d& q) {
+    return tableDistance(q);
+  };
+  // The aims to try, slowest racket first: CrKR's one, or every flight time's (solved once)
+  // up to planner.flight_time_fallbacks after the first. reached[k] is aim k with its
+  // hitting posture from the rest seed (HitPlanner::reach), solved when first needed.
+  std::vector<player::HitPlan> aims;
+  std::vector<std::optional<player::HitPlan>> reached;
+  std::size_t first = 0;  // the first reachable aim: the gate's situation is read from it
   Eigen::VectorXd x;
   if (crkr_trial_) {
-    h = crkrPlan();
+    player::HitPlan h = crkrPlan();
     if (h.t_hit_s <= t0 + period_s_) {
       refuse("CrKR's hitting time is in the past (" + std::to_string(h.t_hit_s - t0) +
              " s from the next tick)");
@@ -499,35 +507,26 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     player::HitPlan racket = h;
     racket.p_ball_W = h.p_racket_W;
     x = situation(stage_[kHit]->config().fields, racket, h.t_hit_s - t0);
+    aims.push_back(h);
+    reached.emplace_back(std::move(h));
   } else {
-    // plan() as its aim (every flight time's, solved once) then reach(), so that the mixture's
-    // own IK seed below reaches the same aim. As in the analytic player, if the slowest
-    // racket's hitting posture is out of reach, the next slowest flight times
-    // (planner.flight_time_fallbacks).
-    const player::HitPlanner::Clearance clearance = [this](const Vector7d& q) {
-      return tableDistance(q);
-    };
-    const std::vector<player::HitPlan> aims = planner_.aimAll(t_hit, p, v);
-    aimed = aims.empty() ? player::HitPlanner::noReturnFlight(t_hit, p, v) : aims.front();
-    h = aimed;
-    if (h.reason.empty()) planner_.reach(h, rest_, clearance, clearance_m_ + 0.03);
-    if (!h.ok && h.reason.rfind("unreachable", 0) == 0 && pc.flight_time_fallbacks() > 0) {
-      const std::size_t n = std::min<std::size_t>(aims.size(), 1 + std::size_t{pc.flight_time_fallbacks()});
-      for (std::size_t k = 1; k < n; ++k) {
-        player::HitPlan a = aims[k];
-        planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
-        if (a.ok) {
-          aimed = aims[k];
-          h = a;
-          break;
-        }
-      }
+    // aimAll() then reach(), so that the mixture's own IK seed below reaches the same aim.
+    aims = planner_.aimAll(t_hit, p, v);
+    if (aims.empty()) aims.push_back(player::HitPlanner::noReturnFlight(t_hit, p, v));
+    aims.resize(std::min<std::size_t>(aims.size(), 1 + std::size_t{pc.flight_time_fallbacks()}));
+    reached.resize(aims.size());
+    std::string first_reason;
+    for (; first < aims.size(); ++first) {
+      player::HitPlan& a = reached[first].emplace(aims[first]);
+      if (a.reason.empty()) planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
+      if (a.ok) break;
+      if (first == 0) first_reason = a.reason;
     }
-    if (!h.ok) {
-      if (!selected_) refuse(h.reason);
+    if (first == aims.size()) {
+      if (!selected_) refuse(first_reason);
       return;
     }
-    x = situation(stage_[kHit]->config().fields, h, h.t_hit_s - t0);
+    x = situation(stage_[kHit]->config().fields, *reached[first], reached[first]->t_hit_s - t0);
   }
   if (single_ && single_index_ < 0) {
     refuse("no stroke was demonstrated on this ball (single.replay_own)");
@@ -549,22 +548,33 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       c = gate.select(x, explore ? &ctx.rng("gate") : nullptr);
     }
     selected_ = true;
-    // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture Σ c_i h_i
-    // (ik_seed MIXTURE), so that the stroke stays near the convex combination of its
-    // demonstrations; the supervisory level's own solution if that one does not converge.
-    player::HitPlan hm = h;
-    if (!crkr_trial_ && cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
-      Vector7d seed = Vector7d::Zero();
-      for (int i = 0; i < library_.size(); ++i) {
-        if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
+    // The mixture's stroke to the first reachable aim; if the stroke is refused (a link near
+    // the table, a limit on the way), the same mixture to the next flight times' aims, as the
+    // analytic player falls back. The gate chose c for the first aim's situation.
+    bool played = false;
+    for (std::size_t k = first; k < aims.size() && !played; ++k) {
+      if (!reached[k]) {
+        player::HitPlan& a = reached[k].emplace(aims[k]);
+        if (a.reason.empty()) planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
       }
-      player::HitPlan hs = aimed;
-      planner_.reach(hs, seed, [this](const Vector7d& q) { return tableDistance(q); },
-                     clearance_m_ + 0.03);
-      if (hs.ok) hm = hs;
+      if (!reached[k]->ok) continue;
+      // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture
+      // Σ c_i h_i (ik_seed MIXTURE), so that the stroke stays near the convex combination of
+      // its demonstrations; the rest seed's solution if that one does not converge.
+      player::HitPlan hm = *reached[k];
+      if (!crkr_trial_ && cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
+        Vector7d seed = Vector7d::Zero();
+        for (int i = 0; i < library_.size(); ++i) {
+          if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
+        }
+        player::HitPlan hs = aims[k];
+        planner_.reach(hs, seed, clearance, clearance_m_ + 0.03);
+        if (hs.ok) hm = hs;
+      }
+      plan_ = hm;
+      played = tryStroke(hm, c, t0);
     }
-    plan_ = hm;
-    if (tryStroke(hm, c, t0)) break;
+    if (played) break;
     // Refused: learn it now as the miss it would be and choose again (refusal_updates).
     if (!learn_refusals || refusal_updates_ >= static_cast<int>(cfg_.refusal_updates())) return;
     learnNow(cfg_.refusal_reward());

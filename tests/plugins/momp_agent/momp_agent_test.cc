@@ -539,10 +539,38 @@ TEST(MompAgent, EveryStrokeReplayedInItsOwnSituationReturnsTheBall) {
   EXPECT_EQ(replayed, lib.size());
   // Measured: every stroke passes the checks in its own situation here (seed 5; before the
   // planner's fallback flight times, 8 of 10). Over the 300-stroke library
-  // (scenarios/paper/replay_sim300.pbtxt) 290 pass and all 290 return; the other 10 are balls
-  // the teacher played with a fallback flight time because its first stroke came too near the
-  // table, and MoMP falls back only when the first posture is out of reach.
+  // (scenarios/paper/replay_sim300.pbtxt) all 300 pass and all 300 return; before MoMP fell
+  // back on a refused stroke, 290 passed (the other 10 balls the teacher had played with a
+  // fallback flight time because its first stroke came too near the table).
   EXPECT_EQ(executed, lib.size());
+}
+
+// Fallback flight times only add strokes: every trial the untrained mixture plays with none
+// (planner.flight_time_fallbacks: 0) is the same record, bit for bit, with them; some balls
+// whose first stroke the safety checks refused (not an unreachable posture) are now played.
+TEST(MompAgent, FlightTimeFallbacksOnlyAddStrokes) {
+  const auto scenario = [](int fallbacks) {
+    return oracleHead("momp-fallbacks") + "study { phase { name: \"untrained\" trials: 40 } }\n" +
+           "plugin { name: \"momp\" type: \"momp_player\" config: \"library: '" + libraryPath() +
+           "' planner { drag_k_per_m: 0 flight_time_fallbacks: " + std::to_string(fallbacks) +
+           " }\" }\n";
+  };
+  const AgentRun none = runAgent(scenario(0), 11), some = runAgent(scenario(11), 11);
+  ASSERT_EQ(none.records.size(), some.records.size());
+  int rescued_refusals = 0, rescued_on = 0;
+  for (std::size_t i = 0; i < none.records.size(); ++i) {
+    const proto::TrialRecord& a = none.records[i];
+    const proto::TrialRecord& b = some.records[i];
+    if (a.agent().executed()) {
+      EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString()) << "trial " << i;
+    } else if (b.agent().executed()) {
+      if (a.agent().refused().rfind("unreachable", 0) != 0) ++rescued_refusals;
+      rescued_on += b.outcome() == proto::RETURNED_ON;
+    }
+  }
+  EXPECT_GT(rescued_refusals, 0);
+  EXPECT_GT(rescued_on, 0);
+  EXPECT_GT(some.result.summary.success_rate(), none.result.summary.success_rate());
 }
 
 TEST(MompAgent, BadConfigIsNamed) {
