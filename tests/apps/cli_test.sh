@@ -47,6 +47,11 @@ for f in "$src"/tests/engine/bad_scenarios/*.pbtxt; do
   check "run $(basename "$f"): exit 2" '[ $rc -eq 2 ]'
 done
 "$ttsim" validate "$src/scenarios/default.pbtxt" > /dev/null; check "default scenario validates" '[ $? -eq 0 ]'
+# Every scenario the repository ships (the paper's studies, the analytic player's 1,000-serve
+# tables, the hardware sessions) validates: a renamed field cannot silently break a study.
+for f in "$src"/scenarios/paper/*.pbtxt "$src"/scenarios/analytic/*.pbtxt "$src"/scenarios/hil/*.pbtxt; do
+  "$ttsim" validate "$f" > /dev/null 2>&1; check "validate shipped $(basename "$f")" '[ $? -eq 0 ]'
+done
 "$ttsim" run --bogus > /dev/null 2>&1; check "unknown flag: exit 2" '[ $? -eq 2 ]'
 "$ttsim" run /nonexistent.pbtxt > /dev/null 2>&1; check "missing scenario: exit 2" '[ $? -eq 2 ]'
 "$ttsim" run --seeds 5-2 > /dev/null 2>&1; check "bad seed range: exit 2" '[ $? -eq 2 ]'
