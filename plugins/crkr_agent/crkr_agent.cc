@@ -106,6 +106,8 @@ proto::CrkrAgentConfig validatedConfig(const proto::CrkrAgentConfig& config) {
   positive("cost_floor_m", c.cost_floor_m());
   positive("refused_distance_m", c.refused_distance_m());
   positive("teacher_speed_scale", c.teacher_speed_scale());
+  if (c.teacher_ik_restarts() > 100)
+    bad("teacher_ik_restarts", c.teacher_ik_restarts(), "at most 100 (< 0: the IK's own)");
   if (!(c.exploration_demonstration_fraction() >= 0.0) ||
       !std::isfinite(c.exploration_demonstration_fraction()))
     bad("exploration_demonstration_fraction", c.exploration_demonstration_fraction(),
@@ -262,11 +264,15 @@ Eigen::Vector3d CrkrAgent::ballAt(double t_s) const {
 }
 
 player::HitPlan CrkrAgent::teacherPlan(double speed_scale) const {
-  return cfg_.teacher_fallback_seeds()
-             ? planner_.plan(
-                   hit_t_s_, hit_p_, hit_v_, rest_, speed_scale,
-                   [this](const Vector7d& q) { return tableDistance(q); }, clearance_m_ + 0.03)
-             : planner_.plan(hit_t_s_, hit_p_, hit_v_, rest_, speed_scale);
+  player::HitPlan h = planner_.aim(hit_t_s_, hit_p_, hit_v_, speed_scale);
+  if (!h.reason.empty()) return h;
+  if (cfg_.teacher_fallback_seeds()) {
+    planner_.reach(h, rest_, [this](const Vector7d& q) { return tableDistance(q); },
+                   clearance_m_ + 0.03, nullptr, cfg_.teacher_ik_restarts());
+  } else {
+    planner_.reach(h, rest_, {}, 0.0, nullptr, cfg_.teacher_ik_restarts());
+  }
+  return h;
 }
 
 std::shared_ptr<const arm::JointTrajectory> CrkrAgent::strokeFor(const player::HitPlan& h,

@@ -120,6 +120,7 @@ TEST(CrkrAgentConfig, ErrorsNameTheField) {
   expectConfigError("kernel_hit_length_scale: [0.3, 0, 0.1]", "kernel_hit_length_scale[1] = 0");
   expectConfigError("kernel_hit_ridge: -1", "kernel_hit_ridge = -1");
   expectConfigError("teacher_speed_scale: 0", "teacher_speed_scale = 0");
+  expectConfigError("teacher_ik_restarts: 1000", "teacher_ik_restarts = 1000");
   expectConfigError("prior_linear_ridge: inf", "prior_linear_ridge = inf");
   expectConfigError("finish_delay_s: -0.01", "finish_delay_s = -0.01");
   expectConfigError("finish_deceleration: 0", "finish_deceleration = 0");
@@ -294,6 +295,34 @@ TEST(CrkrAgentStudy, ResumeWithTheRebuiltModelsOptionalParts) {
                                          "exploration_demonstration_fraction: 0.5 "
                                          "kernel_hit_length_scale: [0.3, 0.3, 0.08]");
   EXPECT_NE(a.result.digest_hex, b.result.digest_hex);
+}
+
+
+// The teacher's IK restarts (teacher_ik_restarts) with the rest seed alone
+// (teacher_fallback_seeds false): they only add demonstrations. Every ball the seed alone
+// demonstrates (0 restarts) is the same demonstration with the IK's own restarts, bit for bit;
+// the balls only the restarts reach include other IK branches, with joint 1 turned over to the
+// other side of its range.
+TEST(CrkrAgentTeacher, IkRestartsOnlyAddDemonstrations) {
+  const int demos = 80;
+  const std::string one_seed =
+      "teacher_fallback_seeds: false finish_at_rest: true stroke { swing_s: 0.1 }";
+  const P4Run all = run(1, demos, 1, "", 0, one_seed),
+              seed_only = run(1, demos, 1, "", 0, one_seed + " teacher_ik_restarts: 0");
+  int added = 0, turned_over = 0;
+  for (int k = 0; k < demos; ++k) {
+    const proto::AgentTrialRecord &a = all.records[k].agent(), &b = seed_only.records[k].agent();
+    if (b.executed()) {
+      EXPECT_TRUE(a.executed()) << "trial " << k;
+      EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString()) << "trial " << k;
+    } else if (a.executed()) {
+      ++added;
+      ASSERT_EQ(a.crkr_delta_size(), 15);
+      turned_over += a.crkr_delta(0) > 0.0;
+    }
+  }
+  EXPECT_GT(added, 0);
+  EXPECT_GT(turned_over, 0);
 }
 
 // finish_at_rest on the teacher's strokes, paired with the same balls without it: every
