@@ -464,7 +464,12 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
         std::abs(t_hit - plan_.t_hit_s) < pc.replan_tolerance_s()) {
       return;
     }
-    const player::HitPlan h = planner_.plan(t_hit, p, v, plan_.q_hit);
+    // The committed stroke's flight time, as the analytic player re-plans.
+    std::vector<player::HitPlan> aims = planner_.aimAll(t_hit, p, v);
+    if (aims.empty()) return;
+    player::HitPlanner::keepFlightTime(aims, plan_.flight_time_s);
+    player::HitPlan h = aims.front();
+    planner_.reach(h, plan_.q_hit);
     if (!h.ok) return;
     MixedStroke next = *stroke_;
     if (!next.changeGoal(t0, {h.t_hit_s, h.q_hit, h.qd_hit})) return;

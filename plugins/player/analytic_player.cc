@@ -140,8 +140,13 @@ void AnalyticPlayer::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg
   // The return flight and the racket's aim do not depend on the seed: solved once per
   // estimate (with drag this is the planner's costliest part), every attempt only solves the
   // posture. The slowest racket's flight time first; if no stroke to it can be executed,
-  // the next slowest ones (flight_time_fallbacks), each with its own attempts.
+  // the next slowest ones (flight_time_fallbacks), each with its own attempts. A re-plan
+  // keeps the committed stroke's flight time (while it still clears the net): the slowest
+  // racket's changes with the prediction, and switching moves the racket's normal and speed
+  // late in the stroke (1,000 serves with the EKF: 87.7 -> 88.0 % without drag, 89.2 ->
+  // 89.5 % with, landing error 0.015 m less, against re-planning to the slowest).
   std::vector<HitPlan> aims = planner_.aimAll(t_hit, p, v, speed_scale_, &aim_memo_);
+  if (planned_) HitPlanner::keepFlightTime(aims, plan_.flight_time_s);
   if (aims.empty()) aims.push_back(HitPlanner::noReturnFlight(t_hit, p, v));   // its reason
   const std::size_t n_aims = std::min<std::size_t>(
       aims.size(), planned_ ? 1 : 1 + std::size_t{cfg_.flight_time_fallbacks()});

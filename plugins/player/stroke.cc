@@ -51,6 +51,17 @@ HitPlan HitPlanner::aim(double t_hit_s, const Eigen::Vector3d& p_ball, const Eig
   return all.empty() ? noReturnFlight(t_hit_s, p_ball, v_in) : all.front();
 }
 
+bool HitPlanner::keepFlightTime(std::vector<HitPlan>& aims, double flight_time_s) {
+  // The candidate flight times are one grid (flight_time_min_s + k step), so the committed
+  // one is met again exactly, up to the rounding of its sum.
+  const auto same = std::find_if(aims.begin(), aims.end(), [flight_time_s](const HitPlan& h) {
+    return std::abs(h.flight_time_s - flight_time_s) < 1e-9;
+  });
+  if (same == aims.end()) return false;
+  std::rotate(aims.begin(), same, same + 1);
+  return true;
+}
+
 HitPlan HitPlanner::noReturnFlight(double t_hit_s, const Eigen::Vector3d& p_ball,
                                    const Eigen::Vector3d& v_in) {
   HitPlan h;

@@ -90,6 +90,10 @@ class HitPlanner {
   std::vector<HitPlan> aimAll(double t_hit_s, const Eigen::Vector3d& p_ball_W,
                               const Eigen::Vector3d& v_in_W, double speed_scale = 1.0,
                               AimMemo* memo = nullptr) const;
+  /// A re-plan keeps the committed stroke's return: moves the aim with flight time
+  /// `flight_time_s` (if it still clears the net) to the front of aimAll()'s list, the rest in
+  /// their order. Returns whether it was there.
+  static bool keepFlightTime(std::vector<HitPlan>& aims, double flight_time_s);
   /// The plan aim() returns when aimAll() finds nothing: the ball, and the reason.
   static HitPlan noReturnFlight(double t_hit_s, const Eigen::Vector3d& p_ball_W,
                                 const Eigen::Vector3d& v_in_W);

@@ -68,6 +68,31 @@ TEST(HitPlanner, AimMemoKeepsEachAimWithinTheShootingTolerance) {
   ASSERT_EQ(memo.v_out.size(), 12u);
 }
 
+// A re-plan keeps the committed flight time: keepFlightTime moves that aim of aimAll()'s list
+// to the front and leaves the others in their (slowest racket first) order; a flight time no
+// longer in the list changes nothing.
+TEST(HitPlanner, KeepFlightTimeMovesTheCommittedAimToTheFront) {
+  Fixture f;
+  const HitPlanner planner = f.planner();
+  const std::vector<HitPlan> all = planner.aimAll(1.0, {0.05, 0.0, -0.45}, {-0.3, 3.6, 0.4});
+  ASSERT_GE(all.size(), 3u);
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    std::vector<HitPlan> aims = all;
+    ASSERT_TRUE(HitPlanner::keepFlightTime(aims, all[k].flight_time_s));
+    ASSERT_EQ(aims.size(), all.size());
+    EXPECT_EQ(aims.front().flight_time_s, all[k].flight_time_s);
+    std::vector<double> rest, expected;
+    for (std::size_t j = 1; j < aims.size(); ++j) rest.push_back(aims[j].flight_time_s);
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      if (j != k) expected.push_back(all[j].flight_time_s);
+    }
+    EXPECT_EQ(rest, expected) << k;
+  }
+  std::vector<HitPlan> aims = all;
+  EXPECT_FALSE(HitPlanner::keepFlightTime(aims, -1.0));
+  for (std::size_t j = 0; j < all.size(); ++j) EXPECT_EQ(aims[j].flight_time_s, all[j].flight_time_s);
+}
+
 TEST(HitPlanner, RejectsABadFlightStep) {
   Fixture f;
   for (double step : {0.0, -0.01, 0.06}) {
