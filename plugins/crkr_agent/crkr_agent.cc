@@ -266,12 +266,13 @@ Eigen::Vector3d CrkrAgent::ballAt(double t_s) const {
 player::HitPlan CrkrAgent::teacherPlan(double speed_scale) const {
   player::HitPlan h = planner_.aim(hit_t_s_, hit_p_, hit_v_, speed_scale);
   if (!h.reason.empty()) return h;
-  if (cfg_.teacher_fallback_seeds()) {
-    planner_.reach(h, rest_, [this](const Vector7d& q) { return tableDistance(q); },
-                   clearance_m_ + 0.03, nullptr, cfg_.teacher_ik_restarts());
-  } else {
-    planner_.reach(h, rest_, {}, 0.0, nullptr, cfg_.teacher_ik_restarts());
-  }
+  // With fallback seeds, reach() tries other seeds when the rest seed's solution is near the
+  // table; without them the rest seed alone (and the IK's restarts, teacher_ik_restarts).
+  const bool seeds = cfg_.teacher_fallback_seeds();
+  player::HitPlanner::Clearance clearance;
+  if (seeds) clearance = [this](const Vector7d& q) { return tableDistance(q); };
+  planner_.reach(h, rest_, clearance, seeds ? clearance_m_ + 0.03 : 0.0, nullptr,
+                 cfg_.teacher_ik_restarts());
   return h;
 }
 

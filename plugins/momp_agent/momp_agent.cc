@@ -500,6 +500,13 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
   // hitting posture from the rest seed (HitPlanner::reach), solved when first needed.
   std::vector<player::HitPlan> aims;
   std::vector<std::optional<player::HitPlan>> reached;
+  const auto reachedAim = [&](std::size_t k) -> const player::HitPlan& {
+    if (!reached[k]) {
+      player::HitPlan& a = reached[k].emplace(aims[k]);
+      if (a.reason.empty()) planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
+    }
+    return *reached[k];
+  };
   std::size_t first = 0;  // the first reachable aim: the gate's situation is read from it
   Eigen::VectorXd x;
   if (crkr_trial_) {
@@ -520,15 +527,9 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
     if (aims.empty()) aims.push_back(player::HitPlanner::noReturnFlight(t_hit, p, v));
     aims.resize(std::min<std::size_t>(aims.size(), 1 + std::size_t{pc.flight_time_fallbacks()}));
     reached.resize(aims.size());
-    std::string first_reason;
-    for (; first < aims.size(); ++first) {
-      player::HitPlan& a = reached[first].emplace(aims[first]);
-      if (a.reason.empty()) planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
-      if (a.ok) break;
-      if (first == 0) first_reason = a.reason;
-    }
+    while (first < aims.size() && !reachedAim(first).ok) ++first;
     if (first == aims.size()) {
-      if (!selected_) refuse(first_reason);
+      if (!selected_) refuse(reached[0]->reason);
       return;
     }
     x = situation(stage_[kHit]->config().fields, *reached[first], reached[first]->t_hit_s - t0);
@@ -553,25 +554,24 @@ void MompAgent::onEstimate(EngineContext& ctx, const proto::BallEstimateMsg& m, 
       c = gate.select(x, explore ? &ctx.rng("gate") : nullptr);
     }
     selected_ = true;
+    // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture
+    // Σ c_i h_i (ik_seed MIXTURE), so that the stroke stays near the convex combination of its
+    // demonstrations; the rest seed's solution if that one does not converge.
+    const bool mixture_seed = !crkr_trial_ && cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE;
+    Vector7d seed = Vector7d::Zero();
+    if (mixture_seed) {
+      for (int i = 0; i < library_.size(); ++i) {
+        if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
+      }
+    }
     // The mixture's stroke to the first reachable aim; if the stroke is refused (a link near
     // the table, a limit on the way), the same mixture to the next flight times' aims, as the
     // analytic player falls back. The gate chose c for the first aim's situation.
     bool played = false;
     for (std::size_t k = first; k < aims.size() && !played; ++k) {
-      if (!reached[k]) {
-        player::HitPlan& a = reached[k].emplace(aims[k]);
-        if (a.reason.empty()) planner_.reach(a, rest_, clearance, clearance_m_ + 0.03);
-      }
-      if (!reached[k]->ok) continue;
-      // The hitting posture: the IK seeded at the mixture's demonstrated hitting posture
-      // Σ c_i h_i (ik_seed MIXTURE), so that the stroke stays near the convex combination of
-      // its demonstrations; the rest seed's solution if that one does not converge.
+      if (!reachedAim(k).ok) continue;
       player::HitPlan hm = *reached[k];
-      if (!crkr_trial_ && cfg_.ik_seed() == proto::MompAgentConfig::MIXTURE) {
-        Vector7d seed = Vector7d::Zero();
-        for (int i = 0; i < library_.size(); ++i) {
-          if (c(i) > 0.0) seed += c(i) * Vector7d(library_.stage[kHit][static_cast<std::size_t>(i)].goal_position);
-        }
+      if (mixture_seed) {
         player::HitPlan hs = aims[k];
         planner_.reach(hs, seed, clearance, clearance_m_ + 0.03);
         if (hs.ok) hm = hs;

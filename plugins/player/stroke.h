@@ -45,8 +45,9 @@ struct HitPlan {
 /// millimetres. The flight does not depend on where it starts, p(T) = p₀ + F(v₀), so moving
 /// the hitting point by Δ moves the landing by exactly Δ: the next start is the previous
 /// answer corrected by one chord step, −J⁻¹Δ, and one or two plain flights confirm it
-/// (instead of three or four flights with the sensitivity). The answers agree within the shooting's 1e-6 m tolerance either way; keep one memo
-/// per ball (reset it at each trial) so a plan depends only on that ball's estimates.
+/// (instead of three or four flights with the sensitivity). The answers agree within the
+/// shooting's 1e-6 m tolerance either way; keep one memo per ball (reset it at each trial) so
+/// a plan depends only on that ball's estimates.
 struct AimMemo {
   Eigen::Vector3d p_ball_W = Eigen::Vector3d::Zero();   ///< the hitting point they were for
   std::vector<Eigen::Vector3d> v_out;      ///< the converged velocity, or NaN
