@@ -64,10 +64,25 @@ struct Ball {
   }
 };
 
+// Where the balls cross the net: uniform over a box of position (x, z above the table) and
+// velocity.
+struct ServeBox {
+  double x[2], z_above_table[2], vx[2], vy[2], vz[2];
+};
+// A narrow box, in which the few demonstrations cover much of the state space.
+constexpr ServeBox kNarrowServes{{0.0, 0.5}, {0.2, 0.4}, {-0.3, 0.3}, {3.0, 4.0}, {-1.5, 0.0}};
+// The balls of the arm's P4 (scenarios/paper/p4_crkr.pbtxt, PAPER_SIMULATION): the 5th to 95th
+// percentiles of CrKR's state s over 1,320 of its teacher's demonstrations (seed 1). Per
+// dimension about 2-3 times the narrow box's width.
+constexpr ServeBox kPaperSimulationServes{
+    {-0.45, 0.57}, {0.22, 0.54}, {-1.3, 0.45}, {4.0, 6.0}, {-3.7, -1.0}};
+
 // A served ball above the net that bounces on the robot's court, or nothing.
-bool serve(RngStream& rng, Ball& b, double& t_hit) {
-  b.p0 = Eigen::Vector3d(rng.uniform(0.0, 0.5), kNetY, rng.uniform(kTableZ + 0.2, kTableZ + 0.4));
-  b.v0 = Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(3.0, 4.0), rng.uniform(-1.5, 0.0));
+bool serve(const ServeBox& box, RngStream& rng, Ball& b, double& t_hit) {
+  b.p0 = Eigen::Vector3d(rng.uniform(box.x[0], box.x[1]), kNetY,
+                         kTableZ + rng.uniform(box.z_above_table[0], box.z_above_table[1]));
+  b.v0 = Eigen::Vector3d(rng.uniform(box.vx[0], box.vx[1]), rng.uniform(box.vy[0], box.vy[1]),
+                         rng.uniform(box.vz[0], box.vz[1]));
   // z(t) = kTableZ + r: 0.5 g t² − vz t − (z0 − zc) = 0.
   const double dz = b.p0.z() - (kTableZ + kBallRadius);
   b.t_bounce = (b.v0.z() + std::sqrt(b.v0.z() * b.v0.z() + 2.0 * kG * dz)) / kG;
@@ -91,7 +106,7 @@ double hitRate(const std::vector<int>& h, std::size_t from, std::size_t to) {
   return s / static_cast<double>(to - from);
 }
 
-Curve runP4(std::uint64_t seed, int demos, int trials) {
+Curve runP4(const ServeBox& box, std::uint64_t seed, int demos, int trials) {
   const tk::WamKinematics kin(tk::kinematicParamsFromProto(arm::wam7wParams()));
   const Eigen::Vector3d normal(0.0, -1.0, 0.0);  // racket face towards the opponent
   // One IK branch for every ball: seed and null-space posture at the solution for the middle of
@@ -107,7 +122,7 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
   while (static_cast<int>(s0.size()) < demos) {
     Ball b;
     double t_hit = 0.0;
-    if (!serve(teacher, b, t_hit)) continue;
+    if (!serve(box, teacher, b, t_hit)) continue;
     tk::Vector7d q;
     if (!kin.solveIk(b.at(t_hit), normal, seed_q, ik, q).converged)
       continue;  // unreachable: ignored (§3.1)
@@ -142,7 +157,7 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
     Ball b;
     double t_true = 0.0;
     tk::Vector7d q_true;
-    if (serve(held_out, b, t_true) &&
+    if (serve(box, held_out, b, t_true) &&
         kin.solveIk(b.at(t_true), normal, seed_q, ik, q_true).converged)
       test.push_back(b);
   }
@@ -164,7 +179,7 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
   while (static_cast<int>(curve.hit.size()) < trials) {
     Ball b;
     double t_true = 0.0;
-    if (!serve(launcher, b, t_true)) continue;
+    if (!serve(box, launcher, b, t_true)) continue;
     tk::Vector7d q_true;
     if (!kin.solveIk(b.at(t_true), normal, seed_q, ik, q_true).converged) continue;  // unreachable
     crkr.sample(b.state(), explore, delta);
@@ -177,48 +192,75 @@ Curve runP4(std::uint64_t seed, int demos, int trials) {
   return curve;
 }
 
-// Short version: 3 runs. The figures for the closing note: TTSIM_P4_RUNS=10 learning_crkr_p4_test.
-TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
+// Mean and 95 % half-width (Student t) of per-run fractions, in percent.
+std::pair<double, double> meanCiPercent(const std::vector<double>& v) {
+  double m = 0.0, ss = 0.0;
+  for (double x : v) m += x / static_cast<double>(v.size());
+  for (double x : v) ss += (x - m) * (x - m);
+  // Student t(0.975) for up to 10 runs (engine/sweep.cc has the full table).
+  static const double t[] = {0,      12.7062, 4.3027, 3.1824, 2.7764,
+                             2.5706, 2.4469,  2.3646, 2.3060, 2.2622};
+  const std::size_t n = v.size();
+  const double h = n > 1 && n <= 10 ? t[n - 1] * std::sqrt(ss / (n - 1) / n) : 0.0;
+  return {100 * m, 100 * h};
+}
+
+struct Study {
+  std::vector<double> first, last, held_before, held_after;  // hit fractions per run
+};
+
+// P4 over `runs` seeds of 8 demonstrations and 1,000 trials on balls from `box`. Each run checks
+// that the greedy policy's miss distance on held-out balls falls (learning, on balls the agent
+// never trained on), and the figures are printed.
+Study runStudy(const ServeBox& box, const char* label) {
   const char* env = std::getenv("TTSIM_P4_RUNS");
   const int runs = env ? std::max(1, std::atoi(env)) : 3, trials = 1000;
-  std::vector<double> first, last, held_before, held_after;
+  Study st;
   for (int r = 0; r < runs; ++r) {
-    const Curve c = runP4(1 + r, 8, trials);
-    first.push_back(hitRate(c.hit, 0, trials / 10));
-    last.push_back(hitRate(c.hit, trials - trials / 10, trials));
+    const Curve c = runP4(box, 1 + r, 8, trials);
+    st.first.push_back(hitRate(c.hit, 0, trials / 10));
+    st.last.push_back(hitRate(c.hit, trials - trials / 10, trials));
     double d_first = 0, d_last = 0;
     for (int k = 0; k < trials / 10; ++k) {
       d_first += c.distance[static_cast<std::size_t>(k)] / (trials / 10);
       d_last += c.distance[static_cast<std::size_t>(trials - 1 - k)] / (trials / 10);
     }
     std::printf(
-        "run %d: hit rate first 10 %% %.2f, last 10 %% %.2f; distance %.3f -> %.3f m; "
+        "%s run %d: hit rate first 10 %% %.2f, last 10 %% %.2f; distance %.3f -> %.3f m; "
         "greedy on held-out balls: %.3f -> %.3f m, hits %.2f -> %.2f\n",
-        r, first.back(), last.back(), d_first, d_last, c.test_distance_before,
+        label, r, st.first.back(), st.last.back(), d_first, d_last, c.test_distance_before,
         c.test_distance_after, c.test_hits_before, c.test_hits_after);
-    // Learning, measured on balls the agent never trained on: the greedy policy's miss distance
-    // falls. (This kinematic-level study does not reach the paper's < 10 % -> > 90 %; see the
-    // printed figures and the closing note of issue 7.)
-    EXPECT_LT(c.test_distance_after, c.test_distance_before) << "run " << r;
-    held_before.push_back(c.test_hits_before);
-    held_after.push_back(c.test_hits_after);
+    EXPECT_LT(c.test_distance_after, c.test_distance_before) << label << " run " << r;
+    st.held_before.push_back(c.test_hits_before);
+    st.held_after.push_back(c.test_hits_after);
   }
-  auto meanCi = [](const std::vector<double>& v) {
-    double m = 0.0, ss = 0.0;
-    for (double x : v) m += x / static_cast<double>(v.size());
-    for (double x : v) ss += (x - m) * (x - m);
-    // Student t(0.975) for up to 10 runs (engine/sweep.cc has the full table).
-    static const double t[] = {0,      12.7062, 4.3027, 3.1824, 2.7764,
-                               2.5706, 2.4469,  2.3646, 2.3060, 2.2622};
-    const std::size_t n = v.size();
-    const double h = n > 1 && n <= 10 ? t[n - 1] * std::sqrt(ss / (n - 1) / n) : 0.0;
-    return std::pair<double, double>(100 * m, 100 * h);
-  };
-  const auto f = meanCi(first), l = meanCi(last), hb = meanCi(held_before), ha = meanCi(held_after);
+  const auto f = meanCiPercent(st.first), l = meanCiPercent(st.last);
+  const auto hb = meanCiPercent(st.held_before), ha = meanCiPercent(st.held_after);
   std::printf(
-      "P4 (kinematic), %d runs x %d trials: on-policy hit rate first 10 %% %.1f ± %.1f %%, "
+      "P4 (kinematic, %s), %d runs x %d trials: on-policy hit rate first 10 %% %.1f ± %.1f %%, "
       "last 10 %% %.1f ± %.1f %%; greedy on held-out balls %.1f ± %.1f %% -> %.1f ± %.1f %%\n",
-      runs, trials, f.first, f.second, l.first, l.second, hb.first, hb.second, ha.first, ha.second);
+      label, runs, trials, f.first, f.second, l.first, l.second, hb.first, hb.second, ha.first,
+      ha.second);
+  return st;
+}
+
+// Short versions: 3 runs each. The figures for the closing note: TTSIM_P4_RUNS=10
+// learning_crkr_p4_test. 10 runs, narrow box: on-policy 39.7 ± 12.2 % -> 62.9 ± 11.8 %, greedy
+// 47.1 -> 73.2 %. (It does not reach the paper's < 10 % -> > 90 %; see issue 7's notes.)
+TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
+  runStudy(kNarrowServes, "narrow");
+}
+
+// The same 8 demonstrations cover far less of the arm's P4 ball states (each dimension 2-3 times
+// wider): the greedy start is lower than on the narrow box, and 1,000 trials still lower the miss
+// distance on held-out balls. 10 runs: on-policy 4.4 ± 2.1 % -> 8.7 ± 2.9 %, greedy 4.9 -> 9.8 %,
+// the level of the arm-in-the-loop P4 (8.6 -> 11.5 %, RESULTS.md): what keeps P4 low is how
+// little of this state space 8 demonstrations cover, not the arm, its tracking or the stroke
+// generator.
+TEST(CrkrTableTennis, TheArmStudysWiderBallsAreCoveredLess) {
+  const Study narrow = runStudy(kNarrowServes, "narrow");
+  const Study wide = runStudy(kPaperSimulationServes, "paper simulation");
+  EXPECT_LT(meanCiPercent(wide.held_before).first, meanCiPercent(narrow.held_before).first);
 }
 
 }  // namespace
