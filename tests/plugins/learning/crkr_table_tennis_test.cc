@@ -247,9 +247,14 @@ Study runStudy(const ServeBox& box, const char* label) {
 // Short versions: 3 runs each. The figures for the closing note: TTSIM_P4_RUNS=10
 // learning_crkr_p4_test. 10 runs, narrow box: on-policy 39.7 ± 12.2 % -> 62.9 ± 11.8 %, greedy
 // 47.1 -> 73.2 %. (It does not reach the paper's < 10 % -> > 90 %; see issue 7's notes.)
-TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
-  runStudy(kNarrowServes, "narrow");
+// The narrow study, run once per process for both tests (deterministic: the same figures
+// either way).
+const Study& narrowStudy() {
+  static const Study study = runStudy(kNarrowServes, "narrow");
+  return study;
 }
+
+TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) { narrowStudy(); }
 
 // The same 8 demonstrations cover far less of the arm's P4 ball states (each dimension 2-3 times
 // wider): the greedy start is lower than on the narrow box, and 1,000 trials still lower the miss
@@ -258,7 +263,7 @@ TEST(CrkrTableTennis, HitRateRisesAsCrkrLearnsTheMetaParameters) {
 // little of this state space 8 demonstrations cover, not the arm, its tracking or the stroke
 // generator.
 TEST(CrkrTableTennis, TheArmStudysWiderBallsAreCoveredLess) {
-  const Study narrow = runStudy(kNarrowServes, "narrow");
+  const Study& narrow = narrowStudy();
   const Study wide = runStudy(kPaperSimulationServes, "paper simulation");
   EXPECT_LT(meanCiPercent(wide.held_before).first, meanCiPercent(narrow.held_before).first);
 }
