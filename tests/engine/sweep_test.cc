@@ -15,7 +15,14 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string dir() { return testing::TempDir(); }
+// One folder per test: ctest runs each test in its own process, two at a time, and several
+// tests write the same file names (sw_base.pbtxt), which must not race.
+std::string dir() {
+  const std::string d = testing::TempDir() + "/sweep_test_" +
+                        testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 std::string write(const std::string& name, const std::string& text) {
   const std::string p = dir() + "/" + name;
